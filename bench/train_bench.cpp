@@ -1,12 +1,15 @@
 // End-to-end training throughput: joint environment steps per second of PPO training
 // (rollout collection with batched inference + the update), through train::Trainer.
 //
-//   train_bench [--env ring|goals] [--agents 3] [--algorithm mappo|ippo]
-//               [--preset default|paper_table2] [--set field=value ...] [--threads 2]
+//   train_bench [--env ring|goals|smorphi] [--agents N] [--size 13] [--algorithm mappo|ippo]
+//               [--preset NAME] [--set field=value ...] [--threads 2]
 //               [--iterations 5] [--warmup 1] [--repeats 5] [--seed 1]
 //
-// `ring` is the rendezvous ring of examples/ring.hpp (a Composed environment), `goals`
-// the line-walking task of the learning tests. Each repeat runs `--iterations` training
+// `ring` is the rendezvous ring of examples/ring.hpp (a Composed environment, 3 agents by
+// default), `goals` the line-walking task of the learning tests (3 agents), `smorphi` the
+// Smorphi world on the six training maps of `--size` with the action mask on, as
+// `smorphi train --mask` trains it (2 robots and the `coverage` preset by default). Each
+// repeat runs `--iterations` training
 // iterations after `--warmup` untimed ones, with no evaluation and no files written.
 // Prints one JSON object: env_steps_per_s (joint steps, all environments; the median over
 // the repeats), agent_steps_per_s, the share of time spent collecting, and the setup.
@@ -20,6 +23,8 @@
 #include <nlohmann/json.hpp>
 
 #include <decpomdp/mappo.hpp>
+#include <decpomdp/smorphi/learning.hpp>
+#include <decpomdp/smorphi/world.hpp>
 
 #include "ring.hpp"
 #include "tasks.hpp"
@@ -42,9 +47,8 @@ struct Setup {
 };
 
 template <class Learner, class Env>
-Measurement measure(const Env& env, const Setup& s) {
-  const std::vector<Env> envs(s.config.num_envs, env);
-  train::Trainer<Env, Learner> trainer(envs, {}, s.config, s.options);
+Measurement measure(const std::vector<Env>& kinds, const Setup& s) {
+  train::Trainer<Env, Learner> trainer(train::replicate(kinds, s.config.num_envs), {}, s.config, s.options);
   const std::uint64_t per_iteration = ppo::rollout_length(s.config) * s.config.num_envs;
   trainer.run(decpomdp::Budget{s.warmup * per_iteration});
   double collect = 0.0, total = 0.0;
@@ -59,21 +63,37 @@ Measurement measure(const Env& env, const Setup& s) {
   return {static_cast<double>(s.iterations * per_iteration) / wall, total > 0 ? collect / total : 0.0};
 }
 
+// The world on each training map of a size, as `smorphi train --mask` builds it.
+std::vector<decpomdp::smorphi::World> smorphi_worlds(int size, std::size_t agents) {
+  namespace sm = decpomdp::smorphi;
+  sm::WorldConfig config;
+  config.robots = agents;
+  config.action_mask = true;
+  std::vector<sm::World> worlds;
+  for (const auto& file :
+       sm::shipped_maps(std::string(DECPOMDP_SOURCE_DIR) + "/plugins/smorphi/maps", sm::MapSet::training, size)) {
+    worlds.push_back(sm::make_world(std::make_shared<const sm::MapData>(sm::load_map(file), sm::ShapeSet::smorphi()), config));
+  }
+  return worlds;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"End-to-end PPO training throughput (collection + update)"};
-  std::string env_name = "ring", algorithm = "mappo", preset = "default";
+  std::string env_name = "ring", algorithm = "mappo", preset;
   std::vector<std::string> settings;
-  std::size_t agents = 3, threads = 2;
+  std::size_t agents = 0, threads = 2;
+  int size = 13;
   std::uint64_t seed = 1;
   int repeats = 5;
   Setup setup;
-  app.add_option("--env", env_name, "ring (examples/ring.hpp) or goals (the learning tests' task)")
-      ->check(CLI::IsMember({"ring", "goals"}));
-  app.add_option("--agents", agents, "agents")->check(CLI::PositiveNumber);
+  app.add_option("--env", env_name, "ring (examples/ring.hpp), goals (the learning tests' task) or smorphi")
+      ->check(CLI::IsMember({"ring", "goals", "smorphi"}));
+  app.add_option("--agents", agents, "agents (default 3; smorphi: 2)")->check(CLI::PositiveNumber);
+  app.add_option("--size", size, "smorphi: the size of the training maps")->check(CLI::IsMember({13, 16, 18, 20}));
   app.add_option("--algorithm", algorithm, "mappo or ippo")->check(CLI::IsMember({"mappo", "ippo"}));
-  app.add_option("--preset", preset, "hyperparameter preset: default or paper_table2");
+  app.add_option("--preset", preset, "hyperparameters: coverage, default or paper_table2 (default: default; smorphi: coverage)");
   app.add_option("--set", settings, "override a hyperparameter, field=value (repeatable)");
   app.add_option("--threads", threads, "worker threads")->check(CLI::PositiveNumber);
   app.add_option("--iterations", setup.iterations, "timed iterations per repeat")->check(CLI::PositiveNumber);
@@ -83,7 +103,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    setup.config = ppo::preset(preset);
+    const bool smorphi = env_name == "smorphi";
+    if (agents == 0) agents = smorphi ? 2 : 3;
+    if (preset.empty()) preset = smorphi ? "coverage" : "default";
+    setup.config = decpomdp::smorphi::training_preset(preset);
     for (const std::string& s : settings) {
       const auto eq = s.find('=');
       if (eq == std::string::npos) throw std::invalid_argument("--set expects field=value, got '" + s + "'");
@@ -100,11 +123,13 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repeats; ++r) {
       decpomdp::with_algorithm(algorithm, [&]<class A>(std::type_identity<A>) {
         if (env_name == "ring") {
-          runs.push_back(measure<A>(ring::make_env(agents), setup));
-        } else {
+          runs.push_back(measure<A>(std::vector{ring::make_env(agents)}, setup));
+        } else if (env_name == "goals") {
           tasks::Goals goals;
           goals.agents = static_cast<int>(agents);
-          runs.push_back(measure<A>(goals, setup));
+          runs.push_back(measure<A>(std::vector{goals}, setup));
+        } else {
+          runs.push_back(measure<A>(smorphi_worlds(size, agents), setup));
         }
       });
     }
@@ -115,6 +140,7 @@ int main(int argc, char** argv) {
     for (const Measurement& m : runs) all.push_back(m.steps_per_s);
     const nlohmann::json out = {
         {"env", env_name},
+        {"size", env_name == "smorphi" ? nlohmann::json(size) : nlohmann::json(nullptr)},
         {"agents", agents},
         {"algorithm", algorithm},
         {"preset", preset},

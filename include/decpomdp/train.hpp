@@ -1,10 +1,11 @@
 /// @file train.hpp
 /// @brief The training toolkit: train::Trainer (rollouts, evaluation, logs, checkpoints,
 /// exact resume), train::Options, train::Policy (a trained actor for deployment) and
-/// train::evaluate.
+/// train::evaluate, learning-curve charts.
 #pragma once
 
 #include "decpomdp/train/checkpoint.hpp"
+#include "decpomdp/train/curves.hpp"
 #include "decpomdp/train/evaluate.hpp"
 #include "decpomdp/train/interrupt.hpp"
 #include "decpomdp/train/log.hpp"

@@ -28,6 +28,6 @@ endif()
 
 # Training front ends of the `smorphi` program.
 if(DECPOMDP_BUILD_TOOLS)
-  target_sources(smorphi PRIVATE tools/train_command.cpp)
+  target_sources(smorphi PRIVATE tools/train_command.cpp tools/compare_command.cpp)
   target_compile_definitions(smorphi PRIVATE DECPOMDP_SMORPHI_MAPS="${DECPOMDP_SMORPHI_MAPS_DIR}")
 endif()

@@ -1,5 +1,6 @@
-# `smorphi train` and `smorphi eval --policy` at a test-sized budget: the run folder's
-# files exist and parse, a resumed run continues, the trained policy evaluates.
+# `smorphi train`, `smorphi eval --policy` and `smorphi compare` at a test-sized budget:
+# the run folder's files exist and parse, a resumed run continues, the trained policy
+# evaluates, a comparison aggregates its runs.
 if(TARGET smorphi)
   include(DecpomdpTesting)
   set(_smorphi $<TARGET_FILE:smorphi>)
@@ -7,6 +8,12 @@ if(TARGET smorphi)
   add_test(NAME smorphi:train_then_eval
     COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DMAPS=${_maps} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
       -P ${CMAKE_CURRENT_SOURCE_DIR}/train_then_eval.cmake)
+  add_test(NAME smorphi:compare
+    COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DMAPS=${_maps} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/compare
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/compare.cmake)
+  decpomdp_add_program_test(smorphi:compare_bad_algo EXPECT_FAILURE
+    COMMAND ${_smorphi} compare --size 13 --algos mappo,qmix --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --algos: unknown algorithm 'qmix' \\(known: mappo, ippo\\)\n$")
   decpomdp_add_program_test(smorphi:eval_needs_a_controller EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
     EXPECT "^smorphi: error: --planner or --policy is required\n$")

@@ -54,8 +54,10 @@ class InterruptGuard {
     static std::atomic<int> f{0};
     return f;
   }
-  static int& depth() noexcept {
-    static int d = 0;
+  // Atomic so that trainers on several threads may nest guards inside one that a caller
+  // holds for all of them (smorphi compare).
+  static std::atomic<int>& depth() noexcept {
+    static std::atomic<int> d{0};
     return d;
   }
   static struct sigaction& previous_int() noexcept {

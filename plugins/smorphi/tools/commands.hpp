@@ -3,17 +3,28 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <decpomdp/smorphi/robot.hpp>
 #include <decpomdp/smorphi/shapes.hpp>
 
+#ifndef DECPOMDP_SMORPHI_MAPS
+#define DECPOMDP_SMORPHI_MAPS "plugins/smorphi/maps"
+#endif
+
 namespace smorphi_cli {
+
+/// The shipped maps' folder (train/, test/, compare/) the program was built with.
+inline constexpr const char* default_maps_dir = DECPOMDP_SMORPHI_MAPS;
 
 /// A user error (bad value, unreadable file): printed as one line, exit status 1.
 class UsageError : public std::runtime_error {
@@ -41,6 +52,51 @@ inline CLI::Validator whole_number(bool positive) {
 std::vector<decpomdp::smorphi::RobotOptions> parse_fixed_shapes(const std::string& list, std::size_t agents,
                                                                 const decpomdp::smorphi::ShapeSet& shapes);
 
+/// The settings of one training run: `smorphi train`'s options.
+struct TrainOptions {
+  std::string map;  ///< one map instead of the training maps of `size`
+  int size = 13;
+  std::string maps_dir = default_maps_dir;
+  std::size_t agents = 2;
+  std::string algo = "mappo";
+  std::string preset = "coverage";
+  std::vector<std::string> set;  ///< FIELD=VALUE overrides of the preset
+  std::uint64_t steps = 2'000'000;
+  double time_limit = 0.0;  ///< seconds; 0: none
+  std::size_t threads = 2;
+  std::uint64_t seed = 1;
+  std::string fixed_shapes;
+  bool mask = false;
+  std::optional<std::size_t> dynamic;
+  std::optional<int> max_steps;
+  int window = 6;
+  std::uint64_t eval_interval = 10;
+  std::uint64_t eval_episodes = 2;
+  std::string out;
+  std::string resume;  ///< run folder or checkpoint to continue
+  bool overwrite = false;
+  bool quiet = false;
+};
+
+/// How a training run ended.
+struct TrainResult {
+  std::string status;  ///< "completed" or "interrupted"
+  std::uint64_t timesteps = 0;
+  double wall_seconds = 0.0;
+  std::filesystem::path policy;       ///< the last policy
+  std::filesystem::path policy_best;  ///< the best evaluation's policy
+  std::string report;                 ///< the lines `smorphi train` prints at the end
+};
+
+/// What defines a run's results, as its config.json records it: algorithm, seed,
+/// hyperparameters and the world ("smorphi" section). Throws UsageError on a bad preset
+/// or --set.
+nlohmann::json run_description(const TrainOptions& o);
+
+/// Trains a team (see train_command.cpp) and writes the run folder; prints progress lines
+/// on standard error unless `quiet`.
+TrainResult train_team(const TrainOptions& o);
+
 /// `smorphi maps check` and `smorphi maps generate`.
 void add_maps_command(CLI::App& app);
 /// `smorphi eval`.
@@ -49,5 +105,7 @@ void add_eval_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 /// `smorphi train`.
 void add_train_command(CLI::App& app);
+/// `smorphi compare`.
+void add_compare_command(CLI::App& app);
 
 }  // namespace smorphi_cli

@@ -20,13 +20,14 @@ std::string one_line(std::string text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"smorphi: the Smorphi reconfigurable-robot coverage world (maps, evaluation, pictures)"};
+  CLI::App app{"smorphi: the Smorphi reconfigurable-robot coverage world (maps, evaluation, pictures, training, comparisons)"};
   app.name("smorphi");
   app.require_subcommand(1);
   smorphi_cli::add_maps_command(app);
   smorphi_cli::add_eval_command(app);
   smorphi_cli::add_render_command(app);
   smorphi_cli::add_train_command(app);
+  smorphi_cli::add_compare_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -13,15 +13,11 @@
 // against timesteps).
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <memory>
-#include <optional>
-#include <sstream>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -31,145 +27,15 @@
 #include <decpomdp/mappo.hpp>
 #include <decpomdp/smorphi/learning.hpp>
 #include <decpomdp/smorphi/world.hpp>
+#include <decpomdp/train/curves.hpp>
 
 #include "commands.hpp"
-
-#ifndef DECPOMDP_SMORPHI_MAPS
-#define DECPOMDP_SMORPHI_MAPS "plugins/smorphi/maps"
-#endif
 
 namespace smorphi_cli {
 namespace {
 
 namespace sm = decpomdp::smorphi;
 namespace fs = std::filesystem;
-
-struct TrainOptions {
-  std::string map;
-  int size = 13;
-  std::string maps_dir = DECPOMDP_SMORPHI_MAPS;
-  std::size_t agents = 2;
-  std::string algo = "mappo";
-  std::string preset = "coverage";
-  std::vector<std::string> set;
-  std::uint64_t steps = 2'000'000;
-  double time_limit = 0.0;
-  std::size_t threads = 2;
-  std::uint64_t seed = 1;
-  std::string fixed_shapes;
-  bool mask = false;
-  std::optional<std::size_t> dynamic;
-  std::optional<int> max_steps;
-  int window = 6;
-  std::uint64_t eval_interval = 10;
-  std::uint64_t eval_episodes = 2;
-  std::string out;
-  std::string resume;
-  bool overwrite = false;
-  bool quiet = false;
-};
-
-// The hyperparameters tuned for the coverage task on 2 cores (see docs/results.md), or a
-// library preset.
-decpomdp::ppo::Config make_config(const std::string& name) {
-  if (name == "coverage") {
-    decpomdp::ppo::Config c;
-    c.num_envs = 8;
-    c.batch_size = 4096;
-    c.minibatch_size = 1024;
-    c.epochs = 4;
-    c.actor_learning_rate = 5e-4;
-    c.critic_learning_rate = 5e-4;
-    c.gamma = 0.99;
-    c.entropy_coef = 0.01;
-    c.hidden_sizes = {64, 64};
-    return c;
-  }
-  try {
-    return decpomdp::ppo::preset(name);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--preset: ") + e.what() + " (or coverage)");
-  }
-}
-
-// One column of progress.csv as (timesteps, value) points, skipping empty cells.
-std::vector<std::pair<double, double>> column(const fs::path& csv, const std::string& name) {
-  std::ifstream in(csv);
-  std::string line;
-  std::vector<std::pair<double, double>> points;
-  if (!std::getline(in, line)) return points;
-  const auto split = [](const std::string& text) {
-    std::vector<std::string> cells;
-    std::stringstream s(text);
-    std::string cell;
-    while (std::getline(s, cell, ',')) cells.push_back(cell);
-    if (!text.empty() && text.back() == ',') cells.emplace_back();
-    return cells;
-  };
-  const std::vector<std::string> header = split(line);
-  const auto index = [&](const std::string& key) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), key) - header.begin());
-  };
-  const std::size_t tx = index("timesteps");
-  const std::size_t ty = index(name);
-  while (std::getline(in, line)) {
-    const std::vector<std::string> cells = split(line);
-    if (tx >= cells.size() || ty >= cells.size() || cells[ty].empty()) continue;
-    points.emplace_back(std::stod(cells[tx]), std::stod(cells[ty]));
-  }
-  return points;
-}
-
-// One panel of a line chart, drawn at (x0, 0) in a 400 x 300 box.
-void panel(std::ostream& out, double x0, const std::string& title,
-           const std::vector<std::pair<double, double>>& points) {
-  const double w = 400, h = 300, left = 60, right = 15, top = 30, bottom = 40;
-  out << "<g transform=\"translate(" << x0 << ",0)\">\n";
-  out << "<text x=\"" << w / 2 << "\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">" << title << "</text>\n";
-  out << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << w - left - right << "\" height=\""
-      << h - top - bottom << "\" fill=\"none\" stroke=\"#888\"/>\n";
-  if (!points.empty()) {
-    double xmin = points.front().first, xmax = points.front().first;
-    double ymin = points.front().second, ymax = points.front().second;
-    for (const auto& [x, y] : points) {
-      xmin = std::min(xmin, x);
-      xmax = std::max(xmax, x);
-      ymin = std::min(ymin, y);
-      ymax = std::max(ymax, y);
-    }
-    if (xmax == xmin) xmax = xmin + 1;
-    if (ymax == ymin) ymax = ymin + 1;
-    const auto px = [&](double x) { return left + (x - xmin) / (xmax - xmin) * (w - left - right); };
-    const auto py = [&](double y) { return h - bottom - (y - ymin) / (ymax - ymin) * (h - top - bottom); };
-    out << "<polyline fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"1.5\" points=\"";
-    for (const auto& [x, y] : points) out << px(x) << ',' << py(y) << ' ';
-    out << "\"/>\n";
-    char text[64];
-    for (const auto& [value, y] : {std::pair{ymin, py(ymin)}, std::pair{ymax, py(ymax)}}) {
-      std::snprintf(text, sizeof text, "%.4g", value);
-      out << "<text x=\"" << left - 4 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\" font-size=\"11\">" << text
-          << "</text>\n";
-    }
-    for (const auto& [value, x] : {std::pair{xmin, px(xmin)}, std::pair{xmax, px(xmax)}}) {
-      std::snprintf(text, sizeof text, "%.4g", value);
-      out << "<text x=\"" << x << "\" y=\"" << h - bottom + 15 << "\" text-anchor=\"middle\" font-size=\"11\">" << text
-          << "</text>\n";
-    }
-  }
-  out << "<text x=\"" << (left + w - right) / 2 << "\" y=\"" << h - 8
-      << "\" text-anchor=\"middle\" font-size=\"12\">timesteps</text>\n</g>\n";
-}
-
-// curves.svg: mean training return and mean episode length against timesteps.
-void write_curves(const fs::path& dir) {
-  std::ofstream out(dir / "curves.svg");
-  out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"800\" height=\"300\" font-family=\"sans-serif\">\n"
-      << "<rect width=\"800\" height=\"300\" fill=\"white\"/>\n";
-  panel(out, 0, "mean episode return", column(dir / "progress.csv", "mean_return"));
-  panel(out, 400, "mean episode length", column(dir / "progress.csv", "mean_length"));
-  out << "</svg>\n";
-  if (!out) throw std::runtime_error((dir / "curves.svg").string() + ": cannot write");
-}
 
 double coverage_of(const decpomdp::ppo::EpisodeStats& s) {
   for (std::size_t m = 0; m < s.metric_count; ++m) {
@@ -178,12 +44,69 @@ double coverage_of(const decpomdp::ppo::EpisodeStats& s) {
   return 0.0;
 }
 
-void run_train(const TrainOptions& o) {
-  if (o.out.empty()) throw UsageError("--out is required");
-  std::vector<fs::path> maps;
-  if (!o.map.empty()) maps.emplace_back(o.map);
-  else maps = sm::shipped_maps(o.maps_dir, sm::MapSet::training, o.size);
+std::vector<fs::path> training_maps(const TrainOptions& o) {
+  if (!o.map.empty()) return {fs::path(o.map)};
+  return sm::shipped_maps(o.maps_dir, sm::MapSet::training, o.size);
+}
 
+decpomdp::ppo::Config training_config(const TrainOptions& o) {
+  decpomdp::ppo::Config config;
+  try {
+    config = sm::training_preset(o.preset);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--preset: ") + e.what());
+  }
+  for (const std::string& item : o.set) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) throw UsageError("--set " + item + ": expected FIELD=VALUE");
+    try {
+      decpomdp::reflect::set_field(config, item.substr(0, eq), item.substr(eq + 1));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError("--set " + item + ": " + e.what());
+    }
+  }
+  return config;
+}
+
+// The "smorphi" section of config.json: what the world was.
+nlohmann::json world_section(const TrainOptions& o) {
+  nlohmann::json s;
+  s["maps"] = nlohmann::json::array();
+  for (const fs::path& p : training_maps(o)) s["maps"].push_back(p.string());
+  s["agents"] = o.agents;
+  s["fixed_shapes"] = o.fixed_shapes;
+  s["action_mask"] = o.mask;
+  s["window"] = o.window;
+  s["dynamic_obstacles"] = o.dynamic ? nlohmann::json(*o.dynamic) : nlohmann::json("default");
+  s["max_steps"] = o.max_steps ? nlohmann::json(*o.max_steps) : nlohmann::json("default");
+  s["preset"] = o.preset;
+  s["steps"] = o.steps;
+  s["time_limit"] = o.time_limit;
+  return s;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error(path.string() + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+nlohmann::json run_description(const TrainOptions& o) {
+  return {{"algorithm", o.algo},
+          {"seed", o.seed},
+          {"config", decpomdp::reflect::to_json(training_config(o))},
+          {"smorphi", world_section(o)}};
+}
+
+TrainResult train_team(const TrainOptions& o) {
+  if (o.out.empty()) throw UsageError("--out is required");
+  const std::vector<fs::path> maps = training_maps(o);
   sm::WorldConfig world_config;
   world_config.robots = o.agents;
   world_config.dynamic_obstacles = o.dynamic;
@@ -197,16 +120,7 @@ void run_train(const TrainOptions& o) {
     worlds.push_back(sm::make_world(data, world_config));
   }
 
-  decpomdp::ppo::Config config = make_config(o.preset);
-  for (const std::string& item : o.set) {
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos) throw UsageError("--set " + item + ": expected FIELD=VALUE");
-    try {
-      decpomdp::reflect::set_field(config, item.substr(0, eq), item.substr(eq + 1));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError("--set " + item + ": " + e.what());
-    }
-  }
+  const decpomdp::ppo::Config config = training_config(o);
   decpomdp::train::Options options;
   options.seed = o.seed;
   options.threads = o.threads;
@@ -217,6 +131,7 @@ void run_train(const TrainOptions& o) {
   options.eval_episodes = o.eval_episodes;
 
   const fs::path dir = o.out;
+  TrainResult result;
   decpomdp::with_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs), worlds, config,
                                                    options);
@@ -247,50 +162,40 @@ void run_train(const TrainOptions& o) {
     if (!fs::exists(dir / "policy-best.ckpt")) trainer.policy().save(dir / "policy-best.ckpt");
 
     // config.json: the trainer's, plus what the world was.
-    nlohmann::json config_json;
-    {
-      std::ifstream in(dir / "config.json");
-      in >> config_json;
-    }
-    nlohmann::json s;
-    s["maps"] = nlohmann::json::array();
-    for (const fs::path& p : maps) s["maps"].push_back(p.string());
-    s["agents"] = o.agents;
-    s["fixed_shapes"] = o.fixed_shapes;
-    s["action_mask"] = o.mask;
-    s["window"] = o.window;
-    s["dynamic_obstacles"] = o.dynamic ? nlohmann::json(*o.dynamic) : nlohmann::json("default");
-    s["max_steps"] = o.max_steps ? nlohmann::json(*o.max_steps) : nlohmann::json("default");
-    s["preset"] = o.preset;
-    s["steps"] = o.steps;
-    s["time_limit"] = o.time_limit;
-    config_json["smorphi"] = s;
+    nlohmann::json config_json = read_json(dir / "config.json");
+    config_json["smorphi"] = world_section(o);
     std::ofstream(dir / "config.json") << config_json.dump(2) << "\n";
 
     // summary.json: the trainer's, plus the best evaluation's coverage.
-    nlohmann::json summary_json;
-    {
-      std::ifstream in(dir / "summary.json");
-      in >> summary_json;
-    }
+    nlohmann::json summary_json = read_json(dir / "summary.json");
     summary_json["best_sampled_coverage"] = best_coverage;
     summary_json["policy_best"] = (dir / "policy-best.ckpt").string();
     std::ofstream(dir / "summary.json") << summary_json.dump(2) << "\n";
-    write_curves(dir);
+    decpomdp::train::write_charts_svg(
+        dir / "curves.svg",
+        {{"mean episode return", "timesteps", {decpomdp::train::progress_column(dir / "progress.csv", "mean_return")}},
+         {"mean episode length", "timesteps", {decpomdp::train::progress_column(dir / "progress.csv", "mean_length")}}});
 
-    std::printf("status: %s\ntimesteps: %llu\nwall_seconds: %.1f\n", summary.status.c_str(),
-                static_cast<unsigned long long>(summary.timesteps), summary.wall_seconds);
+    char line[512];
+    std::string report;
+    std::snprintf(line, sizeof line, "status: %s\ntimesteps: %llu\nwall_seconds: %.1f\n", summary.status.c_str(),
+                  static_cast<unsigned long long>(summary.timesteps), summary.wall_seconds);
+    report += line;
     if (summary.evaluation) {
-      std::printf("last evaluation: greedy coverage %.2f %%, sampled coverage %.2f %%, sampled length %.1f\n",
-                  coverage_of(summary.evaluation->greedy), coverage_of(summary.evaluation->sampled),
-                  summary.evaluation->sampled.mean_length);
+      std::snprintf(line, sizeof line,
+                    "last evaluation: greedy coverage %.2f %%, sampled coverage %.2f %%, sampled length %.1f\n",
+                    coverage_of(summary.evaluation->greedy), coverage_of(summary.evaluation->sampled),
+                    summary.evaluation->sampled.mean_length);
+      report += line;
     }
-    std::printf("best evaluation: sampled coverage %.2f %%\npolicy: %s\nbest policy: %s\n", best_coverage,
-                (dir / "policy.ckpt").c_str(), (dir / "policy-best.ckpt").c_str());
+    std::snprintf(line, sizeof line, "best evaluation: sampled coverage %.2f %%\n", best_coverage);
+    report += line + ("policy: " + (dir / "policy.ckpt").string() + "\nbest policy: " +
+                      (dir / "policy-best.ckpt").string() + "\n");
+    result = {summary.status, summary.timesteps, summary.wall_seconds, dir / "policy.ckpt", dir / "policy-best.ckpt",
+              report};
   });
+  return result;
 }
-
-}  // namespace
 
 void add_train_command(CLI::App& app) {
   auto o = std::make_shared<TrainOptions>();
@@ -322,7 +227,7 @@ void add_train_command(CLI::App& app) {
   c->add_option("--resume", o->resume, "Continue the run of this folder (or checkpoint) with the same settings");
   c->add_flag("--overwrite", o->overwrite, "Start afresh in an output folder that already holds a run (its checkpoints are deleted)");
   c->add_flag("--quiet", o->quiet, "No progress lines");
-  c->callback([o] { run_train(*o); });
+  c->callback([o] { std::fputs(train_team(*o).report.c_str(), stdout); });
 }
 
 }  // namespace smorphi_cli

@@ -1,7 +1,7 @@
 /// @file learning.hpp
 /// @brief Learned policies in the Smorphi world: a Controller that runs a trained policy's
-/// decentralised actors (each robot on its own observation and mask), and the shipped
-/// training, test and comparison maps of a size.
+/// decentralised actors (each robot on its own observation and mask), the hyperparameters
+/// tuned for the coverage task, and the shipped training, test and comparison maps of a size.
 #pragma once
 
 #include <cstdint>
@@ -9,9 +9,11 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
+#include "decpomdp/ppo/config.hpp"
 #include "decpomdp/random.hpp"
 #include "decpomdp/smorphi/controller.hpp"
 #include "decpomdp/train/policy.hpp"
@@ -60,6 +62,38 @@ class PolicyController final : public Controller {
   bool greedy_;
   Rng rng_{0};
 };
+
+/// @brief The PPO hyperparameters tuned for the coverage task on a 2-core machine (the
+/// `coverage` preset; docs/results.md tells how they were chosen): 8 workers, 4096 steps
+/// per iteration in minibatches of 1024, 4 epochs, learning rate 5e-4, 64-64 networks.
+/// @return The configuration.
+[[nodiscard]] inline ppo::Config coverage_preset() {
+  ppo::Config c;
+  c.num_envs = 8;
+  c.batch_size = 4096;
+  c.minibatch_size = 1024;
+  c.epochs = 4;
+  c.actor_learning_rate = 5e-4;
+  c.critic_learning_rate = 5e-4;
+  c.gamma = 0.99;
+  c.entropy_coef = 0.01;
+  c.hidden_sizes = {64, 64};
+  return c;
+}
+
+/// @brief A named preset: `coverage` or one of ppo::preset's.
+/// @param name The preset's name.
+/// @return The configuration.
+/// @throws std::invalid_argument for an unknown name (the message lists the known ones).
+[[nodiscard]] inline ppo::Config training_preset(std::string_view name) {
+  if (name == "coverage") return coverage_preset();
+  std::string known = "coverage";
+  for (std::string_view n : ppo::preset_names()) {
+    if (n == name) return ppo::preset(name);
+    known += ", " + std::string(n);
+  }
+  throw std::invalid_argument("unknown preset '" + std::string(name) + "' (known: " + known + ")");
+}
 
 /// @brief Which shipped maps.
 enum class MapSet : std::uint8_t {

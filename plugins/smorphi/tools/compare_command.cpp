@@ -1,0 +1,461 @@
+// smorphi compare --size N [--agents N] --algos mappo,ippo --seeds K [--steps N] [--mask]
+//                 [--preset NAME] [--set FIELD=VALUE]... [--fixed-shapes O,I] [--threads T]
+//                 [--episodes E] [--eval-seed S] [--baselines greedy,random] [--policy last|best]
+//                 [--eval-maps test|compare] --out DIR [--runs RUNS] [--overwrite]
+//
+// Trains every algorithm with seeds 1..K (up to T runs at once, one thread each; a run's
+// results do not depend on its thread count), into RUNS/<algo>/seed-<s> (RUNS = DIR
+// unless given). A run folder that
+// already holds a completed run with the same settings is reused, an unfinished one is
+// resumed, so an interrupted comparison continues where it stopped. Then each run is
+// evaluated on the unseen test maps of the size (or its comparison maps; E episodes per map, random starts,
+// dynamic obstacles, each robot on its own observation, sampled actions); run s uses the
+// evaluation seed S + s - 1, and the baselines get the same K evaluation seeds as rows
+// with K "runs". Per row and metric (coverage, steps, return) the score of a run on a map
+// is its mean over the episodes; the table gives the mean and the interquartile mean over
+// runs x maps, each with a 95 % stratified bootstrap interval (stats.hpp). Writes
+// DIR/compare.json (the aggregates and every score), DIR/marl_eval.json (per-episode
+// values in marl-eval's raw-data layout), DIR/curves.svg (learning curves: mean over
+// seeds with 95 % bootstrap bands) and DIR/table.md (also printed).
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <decpomdp/smorphi/evaluate.hpp>
+#include <decpomdp/smorphi/learning.hpp>
+#include <decpomdp/smorphi/planners.hpp>
+#include <decpomdp/smorphi/world.hpp>
+#include <decpomdp/stats.hpp>
+#include <decpomdp/train/curves.hpp>
+#include <decpomdp/train/interrupt.hpp>
+
+#include "commands.hpp"
+
+namespace smorphi_cli {
+namespace {
+
+namespace sm = decpomdp::smorphi;
+namespace fs = std::filesystem;
+
+struct CompareOptions {
+  TrainOptions train;  // the settings every run shares (algo, seed and out are set per run)
+  std::vector<std::string> algos{"mappo", "ippo"};
+  std::size_t seeds = 5;
+  std::size_t episodes = 20;
+  std::uint64_t eval_seed = 2024;
+  std::vector<std::string> baselines{"greedy", "random"};
+  std::string policy = "last";
+  std::string eval_maps = "test";
+  std::string out;
+  std::string runs;  // where the training runs live (default: out)
+};
+
+// One row of the comparison: an algorithm (trained runs) or a baseline planner.
+struct Row {
+  std::string name;
+  bool learned = false;
+  // [run][map] -> that run's episodes on that map.
+  std::vector<std::vector<std::vector<sm::EpisodeResult>>> episodes;
+  std::vector<std::uint64_t> timesteps;  // per run (learned rows)
+};
+
+// Runs `task(i)` for i in [0, count) on up to `workers` threads; rethrows the first error
+// after all threads have stopped.
+void parallel_for(std::size_t count, std::size_t workers, const std::function<void(std::size_t)>& task) {
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto work = [&] {
+    for (std::size_t i; (i = next++) < count;) {
+      try {
+        task(i);
+      } catch (...) {
+        const std::lock_guard lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = count;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < std::min(workers, count); ++w) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+nlohmann::json read_json_file(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error&) {
+    return nullptr;
+  }
+}
+
+// What to do with a run folder: reuse a completed run with the same settings, resume an
+// unfinished one with the same settings, or start afresh (empty folder or --overwrite).
+enum class RunState { fresh, resume, done };
+
+RunState run_state(const TrainOptions& run) {
+  const fs::path dir = run.out;
+  if (!fs::exists(dir) || fs::is_empty(dir)) return RunState::fresh;
+  const nlohmann::json recorded = read_json_file(dir / "config.json");
+  const nlohmann::json wanted = run_description(run);
+  std::string differs;
+  if (recorded.is_null()) {
+    differs = "config.json is missing or unreadable";
+  } else {
+    const nlohmann::json seed = recorded.contains("options") ? recorded["options"].value("seed", nlohmann::json()) : nullptr;
+    if (recorded.value("algorithm", nlohmann::json()) != wanted["algorithm"]) differs = "algorithm";
+    else if (seed != wanted["seed"]) differs = "seed";
+    else if (recorded.value("config", nlohmann::json()) != wanted["config"]) differs = "hyperparameters";
+    else if (recorded.value("smorphi", nlohmann::json()) != wanted["smorphi"]) differs = "world settings (\"smorphi\")";
+  }
+  if (differs.empty()) {
+    const nlohmann::json summary = read_json_file(dir / "summary.json");
+    const bool completed = !summary.is_null() && summary.value("status", "") == "completed" &&
+                           summary.value("timesteps", std::uint64_t{0}) >= run.steps &&
+                           fs::exists(dir / "policy.ckpt") && fs::exists(dir / "policy-best.ckpt");
+    return completed ? RunState::done : RunState::resume;
+  }
+  if (run.overwrite) return RunState::fresh;
+  throw UsageError(dir.string() + " holds a run with other settings (" + differs +
+                   " differ); pass --overwrite to train it again");
+}
+
+sm::World test_world(const fs::path& map_file, const TrainOptions& t) {
+  auto map = std::make_shared<const sm::MapData>(sm::load_map(map_file), sm::ShapeSet::smorphi());
+  sm::WorldConfig config;
+  config.robots = t.agents;
+  config.robot_options = parse_fixed_shapes(t.fixed_shapes, t.agents, map->shapes());
+  config.dynamic_obstacles = t.dynamic;
+  config.window = t.window;
+  config.max_steps = t.max_steps;
+  config.action_mask = t.mask;
+  return sm::make_world(map, config);
+}
+
+std::unique_ptr<sm::Controller> baseline(const std::string& name) {
+  if (name == "greedy") return std::make_unique<sm::GreedyController>();
+  if (name == "random") return std::make_unique<sm::RandomController>();
+  throw UsageError("--baselines: unknown planner '" + name + "' (known: greedy, random)");
+}
+
+double metric_of(const sm::EpisodeResult& e, const std::string& metric) {
+  if (metric == "coverage") return e.coverage;
+  if (metric == "steps") return e.steps;
+  return e.total_return;
+}
+
+// Scores [map][run] of a metric: each run's mean over its episodes on that map.
+decpomdp::stats::ScoreTable scores(const Row& row, const std::string& metric) {
+  const std::size_t maps = row.episodes.front().size();
+  decpomdp::stats::ScoreTable table(maps);
+  for (std::size_t m = 0; m < maps; ++m) {
+    for (const auto& run : row.episodes) {
+      double sum = 0.0;
+      for (const sm::EpisodeResult& e : run[m]) sum += metric_of(e, metric);
+      table[m].push_back(sum / static_cast<double>(run[m].size()));
+    }
+  }
+  return table;
+}
+
+// Running mean over the last `window` points, so that noisy per-iteration returns read as a curve.
+std::vector<double> running_mean(const std::vector<double>& v, std::size_t window) {
+  std::vector<double> out(v.size());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    sum += v[i];
+    if (i >= window) sum -= v[i - window];
+    out[i] = sum / static_cast<double>(std::min(i + 1, window));
+  }
+  return out;
+}
+
+// One learning curve per algorithm: the mean over seeds at the timesteps all seeds logged,
+// with a 95 % bootstrap band over the seeds.
+decpomdp::train::Curve seed_band(const std::string& label, const std::vector<fs::path>& runs,
+                                 const std::string& column, std::size_t smoothing) {
+  std::vector<decpomdp::train::Curve> per_seed;
+  for (const fs::path& dir : runs) {
+    decpomdp::train::Curve c = decpomdp::train::progress_column(dir / "progress.csv", column);
+    c.y = running_mean(c.y, smoothing);
+    per_seed.push_back(std::move(c));
+  }
+  decpomdp::train::Curve band;
+  band.label = label;
+  const decpomdp::train::Curve& first = per_seed.front();
+  for (std::size_t i = 0; i < first.x.size(); ++i) {
+    decpomdp::stats::ScoreTable values(1);
+    for (const decpomdp::train::Curve& c : per_seed) {
+      const auto at = std::find(c.x.begin(), c.x.end(), first.x[i]);
+      if (at == c.x.end()) break;
+      values[0].push_back(c.y[static_cast<std::size_t>(at - c.x.begin())]);
+    }
+    if (values[0].size() != per_seed.size()) continue;
+    const decpomdp::stats::Estimate e = decpomdp::stats::stratified_bootstrap(
+        values, [](std::span<const double> v) { return decpomdp::stats::mean(v); }, 0.95, 2000, i);
+    band.x.push_back(first.x[i]);
+    band.y.push_back(e.value);
+    band.low.push_back(e.interval.low);
+    band.high.push_back(e.interval.high);
+  }
+  return band;
+}
+
+// "test-13_1" for test/13_1.map: the task's name in the JSON files.
+std::string task_name(const fs::path& map) { return map.parent_path().filename().string() + "-" + map.stem().string(); }
+
+std::string format_estimate(const decpomdp::stats::Estimate& e) {
+  char text[96];
+  std::snprintf(text, sizeof text, "%.2f [%.2f, %.2f]", e.value, e.interval.low, e.interval.high);
+  return text;
+}
+
+nlohmann::json estimate_json(const decpomdp::stats::Estimate& e) {
+  return {{"value", e.value}, {"ci95", {e.interval.low, e.interval.high}}};
+}
+
+void run_compare(CompareOptions o) {
+  if (o.out.empty()) throw UsageError("--out is required");
+  if (o.seeds == 0) throw UsageError("--seeds must be at least 1");
+  if (o.episodes == 0) throw UsageError("--episodes must be at least 1");
+  for (const std::string& a : o.algos) {
+    if (a != "mappo" && a != "ippo") throw UsageError("--algos: unknown algorithm '" + a + "' (known: mappo, ippo)");
+  }
+  for (const std::string& b : o.baselines) static_cast<void>(baseline(b));
+  const fs::path out = o.out;
+  const fs::path runs_dir = o.runs.empty() ? out : fs::path(o.runs);
+  const std::vector<fs::path> test_maps = sm::shipped_maps(
+      o.train.maps_dir, o.eval_maps == "compare" ? sm::MapSet::comparison : sm::MapSet::test, o.train.size);
+  const std::size_t workers = std::max<std::size_t>(o.train.threads, 1);
+
+  // Training: every (algorithm, seed) run, up to `workers` at once.
+  std::vector<TrainOptions> runs;
+  for (const std::string& algo : o.algos) {
+    for (std::size_t s = 1; s <= o.seeds; ++s) {
+      TrainOptions t = o.train;
+      t.algo = algo;
+      t.seed = s;
+      t.threads = 1;
+      t.quiet = true;
+      t.out = (runs_dir / algo / ("seed-" + std::to_string(s))).string();
+      runs.push_back(std::move(t));
+    }
+  }
+  std::vector<RunState> states;
+  for (const TrainOptions& t : runs) states.push_back(run_state(t));
+  const decpomdp::train::InterruptGuard guard;  // outlives the runs' own guards
+  std::mutex print_mutex;
+  std::vector<TrainResult> trained(runs.size());
+  parallel_for(runs.size(), workers, [&](std::size_t i) {
+    TrainOptions t = runs[i];
+    if (states[i] == RunState::done) {
+      const nlohmann::json summary = read_json_file(fs::path(t.out) / "summary.json");
+      trained[i] = {"completed", summary.value("timesteps", std::uint64_t{0}), summary.value("wall_seconds", 0.0),
+                    fs::path(t.out) / "policy.ckpt", fs::path(t.out) / "policy-best.ckpt", ""};
+      const std::lock_guard lock(print_mutex);
+      std::cerr << "compare: " << t.algo << " seed " << t.seed << ": reusing the completed run in " << t.out << "\n";
+      return;
+    }
+    if (decpomdp::train::InterruptGuard::interrupted()) return;
+    if (states[i] == RunState::resume) t.resume = t.out;
+    else t.overwrite = true;
+    {
+      const std::lock_guard lock(print_mutex);
+      std::cerr << "compare: " << t.algo << " seed " << t.seed << ": "
+                << (states[i] == RunState::resume ? "resuming" : "training") << " in " << t.out << "\n";
+    }
+    fs::create_directories(t.out);
+    trained[i] = train_team(t);
+    const std::lock_guard lock(print_mutex);
+    std::fprintf(stderr, "compare: %s seed %llu: %s after %llu steps, %.0f s\n", t.algo.c_str(),
+                 static_cast<unsigned long long>(t.seed), trained[i].status.c_str(),
+                 static_cast<unsigned long long>(trained[i].timesteps), trained[i].wall_seconds);
+  });
+  for (const TrainResult& r : trained) {
+    if (r.status != "completed") {
+      throw std::runtime_error("interrupted: the runs in " + runs_dir.string() +
+                               " were checkpointed; run the same command again to continue");
+    }
+  }
+
+  // Evaluation: each row's runs on every test map.
+  std::vector<Row> rows;
+  for (const std::string& algo : o.algos) rows.push_back({algo, true, {}, {}});
+  for (const std::string& b : o.baselines) rows.push_back({b, false, {}, {}});
+  for (Row& row : rows) row.episodes.assign(o.seeds, {});
+  parallel_for(rows.size() * o.seeds, workers, [&](std::size_t job) {
+    Row& row = rows[job / o.seeds];
+    const std::size_t r = job % o.seeds;
+    std::unique_ptr<sm::Controller> controller;
+    if (row.learned) {
+      const std::size_t index = static_cast<std::size_t>(std::find(o.algos.begin(), o.algos.end(), row.name) -
+                                                         o.algos.begin()) * o.seeds + r;
+      const fs::path policy = o.policy == "best" ? trained[index].policy_best : trained[index].policy;
+      controller = std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(policy), false);
+    } else {
+      controller = baseline(row.name);
+    }
+    for (const fs::path& map : test_maps) {
+      sm::World world = test_world(map, o.train);
+      row.episodes[r].push_back(sm::evaluate(world, *controller, o.episodes, o.eval_seed + r).episodes);
+    }
+  });
+  for (std::size_t a = 0; a < o.algos.size(); ++a) {
+    for (std::size_t r = 0; r < o.seeds; ++r) rows[a].timesteps.push_back(trained[a * o.seeds + r].timesteps);
+  }
+
+  // Aggregates, marl-eval data, table.
+  const std::vector<std::string> metrics{"coverage", "steps", "return"};
+  nlohmann::ordered_json summary;
+  summary["size"] = o.train.size;
+  summary["agents"] = o.train.agents;
+  summary["eval_maps"] = nlohmann::json::array();
+  for (const fs::path& m : test_maps) summary["eval_maps"].push_back(task_name(m));
+  summary["episodes_per_map"] = o.episodes;
+  summary["eval_seeds"] = {o.eval_seed, o.eval_seed + o.seeds - 1};
+  summary["policy"] = o.policy;
+  summary["confidence"] = 0.95;
+  summary["rows"] = nlohmann::json::array();
+  nlohmann::ordered_json marl;
+  std::ostringstream table;
+  table << "| | runs | coverage % (mean [95 % CI]) | IQM | steps | IQM | return | IQM | success |\n"
+        << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const Row& row : rows) {
+    nlohmann::ordered_json j;
+    j["name"] = row.name;
+    j["kind"] = row.learned ? "learned" : "baseline";
+    j["runs"] = o.seeds;
+    if (row.learned) j["timesteps"] = row.timesteps;
+    table << "| " << row.name << " | " << o.seeds;
+    for (const std::string& metric : metrics) {
+      const decpomdp::stats::ScoreTable s = scores(row, metric);
+      const decpomdp::stats::Aggregate a = decpomdp::stats::aggregate(s);
+      j[metric] = {{"mean", estimate_json(a.mean)}, {"iqm", estimate_json(a.iqm)}, {"scores_by_map", s}};
+      table << " | " << format_estimate(a.mean) << " | " << format_estimate(a.iqm);
+    }
+    double successes = 0, episodes = 0;
+    for (const auto& run : row.episodes) {
+      for (const auto& map : run) {
+        for (const sm::EpisodeResult& e : map) {
+          successes += e.terminated ? 1 : 0;
+          episodes += 1;
+        }
+      }
+    }
+    j["success_rate"] = successes / episodes;
+    char success[32];
+    std::snprintf(success, sizeof success, "%.3f", successes / episodes);
+    table << " | " << success << " |\n";
+    summary["rows"].push_back(std::move(j));
+
+    for (std::size_t m = 0; m < test_maps.size(); ++m) {
+      for (std::size_t r = 0; r < o.seeds; ++r) {
+        nlohmann::ordered_json values;
+        values["step_count"] = row.learned ? row.timesteps[r] : 0;
+        for (const std::string& metric : metrics) {
+          nlohmann::json list = nlohmann::json::array();
+          for (const sm::EpisodeResult& e : row.episodes[r][m]) list.push_back(metric_of(e, metric));
+          values[metric == "return" ? "episode_return" : metric] = list;
+        }
+        nlohmann::ordered_json run;
+        run["step_0"] = values;
+        values.erase("step_count");
+        run["absolute_metrics"] = values;
+        marl["smorphi"][task_name(test_maps[m])][row.name]["run_" + std::to_string(r + 1)] = run;
+      }
+    }
+  }
+  fs::create_directories(out);
+  std::ofstream(out / "compare.json") << summary.dump(2) << "\n";
+  std::ofstream(out / "marl_eval.json") << marl.dump() << "\n";
+  std::ofstream(out / "table.md") << table.str();
+
+  std::vector<decpomdp::train::Curve> returns, coverage;
+  for (std::size_t a = 0; a < o.algos.size(); ++a) {
+    std::vector<fs::path> dirs;
+    for (std::size_t r = 0; r < o.seeds; ++r) dirs.emplace_back(runs[a * o.seeds + r].out);
+    returns.push_back(seed_band(o.algos[a], dirs, "mean_return", 10));
+    coverage.push_back(seed_band(o.algos[a], dirs, "eval_sampled_mean_coverage", 1));
+  }
+  decpomdp::train::write_charts_svg(out / "curves.svg",
+                                    {{"training return (10-iteration mean)", "timesteps", returns},
+                                     {"coverage % on the training maps (evaluation)", "timesteps", coverage}});
+  std::cout << table.str() << "files: " << (out / "compare.json").string() << ", " << (out / "marl_eval.json").string()
+            << ", " << (out / "curves.svg").string() << ", " << (out / "table.md").string() << "\n";
+}
+
+std::vector<std::string> split_list(const std::string& list) {
+  std::vector<std::string> items;
+  std::stringstream s(list);
+  for (std::string item; std::getline(s, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+}  // namespace
+
+void add_compare_command(CLI::App& app) {
+  auto o = std::make_shared<CompareOptions>();
+  auto algos = std::make_shared<std::string>("mappo,ippo");
+  auto baselines = std::make_shared<std::string>("greedy,random");
+  o->train.steps = 3'000'000;
+  CLI::App* c = app.add_subcommand("compare", "Train algorithms with several seeds and compare them on the test maps");
+  c->add_option("--size", o->train.size, "Map size: its training maps for training, its test maps for evaluation")
+      ->check(CLI::IsMember({13, 16, 18, 20}))
+      ->capture_default_str();
+  c->add_option("--maps-dir", o->train.maps_dir, "Folder of the shipped maps (train/, test/, compare/)")
+      ->capture_default_str();
+  c->add_option("--agents", o->train.agents, "Number of robots")->capture_default_str()->check(CLI::Range(1, 64));
+  c->add_option("--algos", *algos, "Comma-separated algorithms (mappo, ippo)")->capture_default_str();
+  c->add_option("--seeds", o->seeds, "Training seeds per algorithm (1..K)")->capture_default_str()->check(whole_number(true));
+  c->add_option("--steps", o->train.steps, "Training budget per run in joint steps")->capture_default_str();
+  c->add_option("--preset", o->train.preset, "Hyperparameters: coverage, default or paper_table2")->capture_default_str();
+  c->add_option("--set", o->train.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
+  c->add_option("--fixed-shapes", o->train.fixed_shapes, "Shape per robot for fixed-morphology robots (e.g. O,I)");
+  c->add_flag("--mask", o->train.mask, "Turn the action mask on (training and evaluation)");
+  c->add_option("--dynamic", o->train.dynamic, "Dynamic obstacles (default max(1, round(free cells / 60)))");
+  c->add_option("--eval-interval", o->train.eval_interval, "Evaluate on the training maps every this many iterations")
+      ->capture_default_str();
+  c->add_option("--threads", o->train.threads, "Runs trained (and evaluated) at once")->capture_default_str()->check(CLI::PositiveNumber);
+  c->add_option("--episodes", o->episodes, "Evaluation episodes per test map and run")->capture_default_str()->check(whole_number(true));
+  c->add_option("--eval-seed", o->eval_seed, "Evaluation seed of run 1 (run s uses this + s - 1)")->capture_default_str();
+  c->add_option("--baselines", *baselines, "Comma-separated planners evaluated as rows (greedy, random; empty: none)")
+      ->capture_default_str();
+  c->add_option("--policy", o->policy, "Which policy of each run: last or best")
+      ->check(CLI::IsMember({"last", "best"}))
+      ->capture_default_str();
+  c->add_option("--eval-maps", o->eval_maps, "Evaluate on the test maps or on the comparison maps")
+      ->check(CLI::IsMember({"test", "compare"}))
+      ->capture_default_str();
+  c->add_option("--out", o->out, "Comparison folder")->required();
+  c->add_option("--runs", o->runs, "Folder of the training runs (default: --out), e.g. to evaluate them on other maps");
+  c->add_flag("--overwrite", o->train.overwrite, "Train again runs whose folders hold other settings");
+  c->callback([o, algos, baselines] {
+    CompareOptions options = *o;
+    options.algos = split_list(*algos);
+    options.baselines = split_list(*baselines);
+    if (options.algos.empty()) throw UsageError("--algos: no algorithm given");
+    run_compare(std::move(options));
+  });
+}
+
+}  // namespace smorphi_cli
