@@ -8,14 +8,7 @@ set(_settings compare --size 13 --agents 2 --algos mappo,ippo --seeds 2 --steps 
   --eval-interval 1 --set num_envs=2 --set batch_size=256 --set minibatch_size=128 --set epochs=1 --set hidden_sizes=16)
 set(_common ${_settings} --out ${_dir})
 
-function(run)
-  execute_process(COMMAND ${SMORPHI} ${ARGN} OUTPUT_VARIABLE _out ERROR_VARIABLE _err RESULT_VARIABLE _rc)
-  if(NOT _rc EQUAL 0)
-    message(FATAL_ERROR "smorphi ${ARGN} failed (${_rc}): ${_out}${_err}")
-  endif()
-  set(_out "${_out}" PARENT_SCOPE)
-  set(_err "${_err}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/run_smorphi.cmake)
 
 run(${_common})
 if(NOT _out MATCHES "\\| mappo \\| 2 \\|.*\\| ippo \\| 2 \\|.*\\| greedy \\| 2 \\|.*\\| random \\| 2 \\|")

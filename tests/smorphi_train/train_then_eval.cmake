@@ -7,13 +7,7 @@ set(_run ${WORK}/run)
 set(_common train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 40 --eval-interval 1 --eval-episodes 1
   --set num_envs=2 --set batch_size=256 --set minibatch_size=128 --set epochs=1 --set hidden_sizes=16 --quiet --out ${_run})
 
-function(run)
-  execute_process(COMMAND ${SMORPHI} ${ARGN} OUTPUT_VARIABLE _out ERROR_VARIABLE _err RESULT_VARIABLE _rc)
-  if(NOT _rc EQUAL 0)
-    message(FATAL_ERROR "smorphi ${ARGN} failed (${_rc}): ${_out}${_err}")
-  endif()
-  set(_out "${_out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/run_smorphi.cmake)
 
 run(${_common} --steps 512)
 run(${_common} --steps 1024 --resume ${_run})
