@@ -29,10 +29,16 @@ if(TARGET smorphi)
     EXPECT "^smorphi: error: --set rate=1: unknown field 'rate'\n$")
 endif()
 
-# The shipped policy still fits the world's observations and covers an unseen test map.
+# The shipped policies still fit the world's observations and cover an unseen test map
+# (size; robots; a test map whose first evaluation episode the policy covers).
 if(TARGET smorphi)
-  decpomdp_add_program_test(smorphi:shipped_policy_13x13
-    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --mask --sample --episodes 1 --seed 2024
-      --policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-mappo.ckpt
-    EXPECT "^episode 0: steps [0-9]+, coverage 100.00 %, return [-0-9.]+, terminated\n")
+  foreach(_team "13;2;1" "16;3;1" "18;4;2" "20;5;1")
+    list(GET _team 0 _size)
+    list(GET _team 1 _agents)
+    list(GET _team 2 _map)
+    decpomdp_add_program_test(smorphi:shipped_policy_${_size}x${_size}
+      COMMAND ${_smorphi} eval --map ${_maps}/test/${_size}_${_map}.map --agents ${_agents} --mask --sample --episodes 1
+        --seed 2024 --policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/${_size}x${_size}-${_agents}-mappo.ckpt
+      EXPECT "^episode 0: steps [0-9]+, coverage 100.00 %, return [-0-9.]+, terminated\n")
+  endforeach()
 endif()
