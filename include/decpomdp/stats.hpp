@@ -123,9 +123,8 @@ struct Aggregate {
 /// @return Both estimates.
 [[nodiscard]] inline Aggregate aggregate(const ScoreTable& scores, double confidence = 0.95,
                                          std::size_t resamples = 10'000, std::uint64_t seed = 0) {
-  return {stratified_bootstrap(scores, [](std::span<const double> v) { return mean(v); }, confidence, resamples, seed),
-          stratified_bootstrap(
-              scores, [](std::span<const double> v) { return interquartile_mean(v); }, confidence, resamples, seed)};
+  return {stratified_bootstrap(scores, mean, confidence, resamples, seed),
+          stratified_bootstrap(scores, interquartile_mean, confidence, resamples, seed)};
 }
 
 }  // namespace decpomdp::stats

@@ -138,8 +138,8 @@ RunState run_state(const TrainOptions& run) {
                    " differ); pass --overwrite to train it again");
 }
 
-sm::World test_world(const fs::path& map_file, const TrainOptions& t) {
-  auto map = std::make_shared<const sm::MapData>(sm::load_map(map_file), sm::ShapeSet::smorphi());
+// The evaluation world on a map: the runs' robots and world settings.
+sm::World eval_world(const std::shared_ptr<const sm::MapData>& map, const TrainOptions& t) {
   sm::WorldConfig config;
   config.robots = t.agents;
   config.robot_options = parse_fixed_shapes(t.fixed_shapes, t.agents, map->shapes());
@@ -210,7 +210,7 @@ decpomdp::train::Curve seed_band(const std::string& label, const std::vector<fs:
     }
     if (values[0].size() != per_seed.size()) continue;
     const decpomdp::stats::Estimate e = decpomdp::stats::stratified_bootstrap(
-        values, [](std::span<const double> v) { return decpomdp::stats::mean(v); }, 0.95, 2000, i);
+        values, decpomdp::stats::mean, 0.95, 2000, i);
     band.x.push_back(first.x[i]);
     band.y.push_back(e.value);
     band.low.push_back(e.interval.low);
@@ -244,6 +244,10 @@ void run_compare(CompareOptions o) {
   const fs::path runs_dir = o.runs.empty() ? out : fs::path(o.runs);
   const std::vector<fs::path> test_maps = sm::shipped_maps(
       o.train.maps_dir, o.eval_maps == "compare" ? sm::MapSet::comparison : sm::MapSet::test, o.train.size);
+  std::vector<std::shared_ptr<const sm::MapData>> test_data;  // loaded once, shared by every evaluation
+  for (const fs::path& map : test_maps) {
+    test_data.push_back(std::make_shared<const sm::MapData>(sm::load_map(map), sm::ShapeSet::smorphi()));
+  }
   const std::size_t workers = std::max<std::size_t>(o.train.threads, 1);
 
   // Training: every (algorithm, seed) run, up to `workers` at once.
@@ -296,7 +300,8 @@ void run_compare(CompareOptions o) {
     }
   }
 
-  // Evaluation: each row's runs on every test map.
+  // Evaluation: each row's runs on every test map. The algorithms' rows come first, in
+  // the order of `runs`, so job j of a learned row evaluates the policy of runs[j].
   std::vector<Row> rows;
   for (const std::string& algo : o.algos) rows.push_back({algo, true, {}, {}});
   for (const std::string& b : o.baselines) rows.push_back({b, false, {}, {}});
@@ -306,15 +311,13 @@ void run_compare(CompareOptions o) {
     const std::size_t r = job % o.seeds;
     std::unique_ptr<sm::Controller> controller;
     if (row.learned) {
-      const std::size_t index = static_cast<std::size_t>(std::find(o.algos.begin(), o.algos.end(), row.name) -
-                                                         o.algos.begin()) * o.seeds + r;
-      const fs::path policy = o.policy == "best" ? trained[index].policy_best : trained[index].policy;
+      const fs::path policy = o.policy == "best" ? trained[job].policy_best : trained[job].policy;
       controller = std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(policy), false);
     } else {
       controller = baseline(row.name);
     }
-    for (const fs::path& map : test_maps) {
-      sm::World world = test_world(map, o.train);
+    for (const auto& map : test_data) {
+      sm::World world = eval_world(map, o.train);
       row.episodes[r].push_back(sm::evaluate(world, *controller, o.episodes, o.eval_seed + r).episodes);
     }
   });
