@@ -22,3 +22,5 @@ set_tests_properties(bench:train_bench_smorphi_runs PROPERTIES PASS_REGULAR_EXPR
 add_executable(bench_env env_bench.cpp)
 target_link_libraries(bench_env PRIVATE decpomdp::smorphi decpomdp_program_options)
 target_compile_definitions(bench_env PRIVATE DECPOMDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME bench:bench_env_next_step_runs COMMAND bench_env --steps 50 --envs 2 --next-step)
+set_tests_properties(bench:bench_env_next_step_runs PROPERTIES PASS_REGULAR_EXPRESSION "\"next_step\":true.*\"agent_steps_per_s\":[0-9]")

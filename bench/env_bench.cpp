@@ -2,12 +2,13 @@
 // every robot's observation and the global state built every step, on the first training
 // map of each size (13, 16, 18, 20 with 2, 3, 4, 5 robots).
 //
-//   bench_env [--threads T] [--envs E] [--steps S] [--seed S]
+//   bench_env [--threads T] [--envs E] [--steps S] [--seed S] [--next-step]
 //
 // Prints one JSON object: {"threads":T,"envs":E,"runs":[{"size":13,"agents":2,
 // "env_steps_per_s":...,"agent_steps_per_s":...,"agent_steps_per_cpu_s":...},...]} (wall-clock
 // rates, and agent steps per second of processor time). E environments (default 8 x T) are
 // stepped together by a VectorEnv on T threads for S steps each (after a warm-up).
+// --next-step: the observations also hold each robot's planned action.
 #include <chrono>
 #include <ctime>
 #include <cstddef>
@@ -35,6 +36,7 @@ struct Options {
   std::size_t envs = 0;  // 0: 8 per thread
   std::size_t steps = 20000;
   std::uint64_t seed = 1;
+  bool next_step = false;
 };
 
 std::size_t parse_count(const char* flag, const char* text) {
@@ -51,6 +53,10 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
+    if (arg == "--next-step") {
+      o.next_step = true;
+      continue;
+    }
     if (i + 1 >= argc) {
       std::fprintf(stderr, "bench_env: %s needs a value\n", argv[i]);
       std::exit(2);
@@ -64,7 +70,7 @@ Options parse(int argc, char** argv) {
     } else if (arg == "--seed") {
       o.seed = parse_count("--seed", argv[++i]);
     } else {
-      std::fprintf(stderr, "bench_env: unknown option %s (use --threads, --envs, --steps, --seed)\n", argv[i]);
+      std::fprintf(stderr, "bench_env: unknown option %s (use --threads, --envs, --steps, --seed, --next-step)\n", argv[i]);
       std::exit(2);
     }
   }
@@ -90,6 +96,7 @@ int main(int argc, char** argv) {
     auto map = std::make_shared<const sm::MapData>(sm::load_map(file), sm::ShapeSet::smorphi());
     sm::WorldConfig config;
     config.robots = setup.agents;
+    config.next_step = o.next_step;
     std::vector<sm::World> worlds;
     for (std::size_t e = 0; e < o.envs; ++e) worlds.push_back(sm::make_world(map, config));
     decpomdp::VectorEnvOptions vo;
@@ -125,6 +132,7 @@ int main(int argc, char** argv) {
   nlohmann::ordered_json out;
   out["threads"] = o.threads;
   out["envs"] = o.envs;
+  out["next_step"] = o.next_step;
   out["runs"] = std::move(runs);
   std::printf("%s\n", out.dump().c_str());
   return 0;

@@ -1,14 +1,15 @@
 // End-to-end training throughput: joint environment steps per second of PPO training
 // (rollout collection with batched inference + the update), through train::Trainer.
 //
-//   train_bench [--env ring|goals|smorphi] [--agents N] [--size 13] [--algorithm mappo|ippo]
-//               [--preset NAME] [--set field=value ...] [--threads 2]
+//   train_bench [--env ring|goals|smorphi] [--agents N] [--size 13] [--next-step]
+//               [--algorithm mappo|ippo] [--preset NAME] [--set field=value ...] [--threads 2]
 //               [--iterations 5] [--warmup 1] [--repeats 5] [--seed 1]
 //
 // `ring` is the rendezvous ring of examples/ring.hpp (a Composed environment, 3 agents by
 // default), `goals` the line-walking task of the learning tests (3 agents), `smorphi` the
 // Smorphi world on the six training maps of `--size` with the action mask on, as
-// `smorphi train --mask` trains it (2 robots and the `coverage` preset by default). Each
+// `smorphi train --mask` trains it (2 robots and the `coverage` preset by default; with
+// `--next-step` as the main job trains it). Each
 // repeat runs `--iterations` training
 // iterations after `--warmup` untimed ones, with no evaluation and no files written.
 // Prints one JSON object: env_steps_per_s (joint steps, all environments; the median over
@@ -63,12 +64,13 @@ Measurement measure(const std::vector<Env>& kinds, const Setup& s) {
   return {static_cast<double>(s.iterations * per_iteration) / wall, total > 0 ? collect / total : 0.0};
 }
 
-// The world on each training map of a size, as `smorphi train --mask` builds it.
-std::vector<decpomdp::smorphi::World> smorphi_worlds(int size, std::size_t agents) {
+// The world on each training map of a size, as `smorphi train --mask [--next-step]` builds it.
+std::vector<decpomdp::smorphi::World> smorphi_worlds(int size, std::size_t agents, bool next_step) {
   namespace sm = decpomdp::smorphi;
   sm::WorldConfig config;
   config.robots = agents;
   config.action_mask = true;
+  config.next_step = next_step;
   std::vector<sm::World> worlds;
   for (const auto& file :
        sm::shipped_maps(std::string(DECPOMDP_SOURCE_DIR) + "/plugins/smorphi/maps", sm::MapSet::training, size)) {
@@ -92,6 +94,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"ring", "goals", "smorphi"}));
   app.add_option("--agents", agents, "agents (default 3; smorphi: 2)")->check(CLI::PositiveNumber);
   app.add_option("--size", size, "smorphi: the size of the training maps")->check(CLI::IsMember({13, 16, 18, 20}));
+  bool next_step = false;
+  app.add_flag("--next-step", next_step, "smorphi: observations also hold each robot's planned action");
   app.add_option("--algorithm", algorithm, "mappo or ippo")->check(CLI::IsMember({"mappo", "ippo"}));
   app.add_option("--preset", preset, "hyperparameters: coverage, default or paper_table2 (default: default; smorphi: coverage)");
   app.add_option("--set", settings, "override a hyperparameter, field=value (repeatable)");
@@ -129,7 +133,7 @@ int main(int argc, char** argv) {
           goals.agents = static_cast<int>(agents);
           runs.push_back(measure<A>(std::vector{goals}, setup));
         } else {
-          runs.push_back(measure<A>(smorphi_worlds(size, agents), setup));
+          runs.push_back(measure<A>(smorphi_worlds(size, agents, next_step), setup));
         }
       });
     }
@@ -141,6 +145,7 @@ int main(int argc, char** argv) {
     const nlohmann::json out = {
         {"env", env_name},
         {"size", env_name == "smorphi" ? nlohmann::json(size) : nlohmann::json(nullptr)},
+        {"next_step", next_step},
         {"agents", agents},
         {"algorithm", algorithm},
         {"preset", preset},

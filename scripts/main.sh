@@ -2,8 +2,9 @@
 # The main job: installs what is missing, builds the smorphi program, trains a 2-robot
 # MAPPO team on the six 13x13 training maps, evaluates it on the three unseen 13x13 test
 # maps (20 episodes each, random starts, dynamic obstacles on; each robot acts on its own
-# observation, with the action mask on; actions sampled from the last policy) and draws
-# one trajectory per test map.
+# observation, with the action mask on and the next-step option (each robot also observes
+# its planned action, docs/smorphi.md); actions sampled from the last policy) and draws one
+# trajectory per test map.
 #
 #   scripts/main.sh [RUN_DIR]          (default runs/main)
 #
@@ -34,7 +35,7 @@ echo "main: built in $built s; training for at most $time_limit s"
 
 mkdir -p "$run"
 "$smorphi" train --size 13 --agents 2 --algo mappo --seed "$seed" --threads "$threads" \
-  --mask --steps "$steps" --time-limit "$time_limit" --out "$run" --overwrite | tee "$run/train.txt"
+  --mask --next-step --steps "$steps" --time-limit "$time_limit" --out "$run" --overwrite | tee "$run/train.txt"
 trained=$(awk '/^timesteps:/ {print $2}' "$run/train.txt")
 if ((trained < steps)); then
   echo "main: the time limit stopped training at $trained of $steps steps (a slow or busy machine); results are not those of docs/results.md"
@@ -43,10 +44,10 @@ fi
 mkdir -p "$run/eval" "$run/figures"
 printf '%-8s %10s %10s %8s\n' map coverage steps success | tee "$run/eval/table.txt"
 for m in 1 2 3; do
-  "$smorphi" eval --map "$maps/test/13_$m.map" --agents 2 --mask --policy "$run/policy.ckpt" --sample \
-    --episodes 20 --seed 2024 > "$run/eval/test-13_$m.txt"
-  "$smorphi" eval --map "$maps/test/13_$m.map" --agents 2 --mask --policy "$run/policy.ckpt" --sample \
-    --episodes 1 --seed 2024 --trace "$run/figures/test-13_$m.jsonl" > /dev/null
+  "$smorphi" eval --map "$maps/test/13_$m.map" --agents 2 --mask --next-step --policy "$run/policy.ckpt" \
+    --sample --episodes 20 --seed 2024 > "$run/eval/test-13_$m.txt"
+  "$smorphi" eval --map "$maps/test/13_$m.map" --agents 2 --mask --next-step --policy "$run/policy.ckpt" \
+    --sample --episodes 1 --seed 2024 --trace "$run/figures/test-13_$m.jsonl" > /dev/null
   "$smorphi" render --trace "$run/figures/test-13_$m.jsonl" --out "$run/figures/test-13_$m.svg" > /dev/null
   awk -v map="13_$m" '/^mean_coverage/ {c = $2} /^mean_steps/ {s = $2} /^success_rate/ {r = $2}
     END {printf "%-8s %9.2f%% %10.1f %8.2f\n", map, c, s, r}' "$run/eval/test-13_$m.txt" | tee -a "$run/eval/table.txt"

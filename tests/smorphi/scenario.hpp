@@ -33,6 +33,7 @@ struct Options {
   std::vector<sm::RobotOptions> robot_options;
   bool action_mask = false;
   int window = 6;
+  bool next_step = false;
   sm::ShapeSet shapes = sm::ShapeSet::smorphi();
 };
 
@@ -45,6 +46,7 @@ inline sm::World make(const std::vector<std::string>& rows, std::vector<sm::Pose
   config.max_steps = options.max_steps;
   config.action_mask = options.action_mask;
   config.window = options.window;
+  config.next_step = options.next_step;
   config.start = sm::StartState{std::move(robots), std::move(dynamic)};
   return sm::make_world(map, config);
 }

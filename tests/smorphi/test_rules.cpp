@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <memory>
+#include <optional>
 #include <set>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -604,6 +607,76 @@ TEST_CASE("The nearest uncovered cell comes from the shared reconstructed map, t
     CHECK(oc[lc.nearest + 2] == 1.0f);
     CHECK(oc[lc.nearest] == 0.0f);
   }
+}
+
+TEST_CASE("The next-step option: a robot that follows its planned action covers a map of rooms alone",
+          "[smorphi][observation]") {
+  // Test map 13_2. The robot starts as an O in the top-left room, whose only way out is the
+  // 1-cell slit at (6, 1): the plan must reconfigure before it can leave.
+  const std::vector<std::string> rows{
+      "......@......", ".............", "......@......", "......@......", "......@......",
+      "@@@@@@@@@@..@", "......@......", "......@......", "..@@..@..@@..", "......@......",
+      "......@......", ".............", "......@......"};
+  Options options;
+  options.next_step = true;
+  Scenario w(rows, {{{0, 0}, shape_o}}, {}, options);
+  const sm::MapReconstruction& model = w.world().observation_model();
+  const sm::ObservationLayout l = model.observation_layout(w.state());
+  REQUIRE(l.next_step == l.nearest + 3);
+  REQUIRE(l.size == l.next_step + 5);
+  bool reconfigured = false;
+  int t = 0;
+  for (; t < 1000 && w.state().covered_count < w.map().coverable_count(); ++t) {
+    const auto action = model.planned_action(w.state(), 0);
+    REQUIRE(action.has_value());
+    const auto o = w.observation(0);
+    for (int k = 0; k < 5; ++k) CHECK(o[l.next_step + static_cast<std::size_t>(k)] == (k == *action ? 1.0f : 0.0f));
+    if (*action == reconfigure && w.pose(0).anchor.x < 6) reconfigured = true;
+    w.step({*action});
+    // Moves go only to cells next to the robot, which its window always shows, and a
+    // reconfiguration only where the workspace is known to be free: nothing is rejected.
+    REQUIRE(w.legal(0));
+  }
+  CHECK(reconfigured);
+  CHECK(w.state().covered_count == w.map().coverable_count());
+  CHECK(t < 300);
+  // Covered: no plan, and the one-hot is all zero.
+  CHECK_FALSE(model.planned_action(w.state(), 0).has_value());
+  const auto done = w.observation(0);
+  CHECK(std::count(done.begin() + static_cast<std::ptrdiff_t>(l.next_step), done.end(), 1.0f) == 0);
+}
+
+TEST_CASE("The next-step option: ties go to the lower action, and a fixed robot never reconfigures",
+          "[smorphi][observation]") {
+  Options options;
+  options.next_step = true;
+  // An O at (0, 0) of an open map: up and left leave the map, down and right both reach
+  // uncovered cells in one move; down has the lower index.
+  Scenario open(open_map(10, 10), {{{0, 0}, shape_o}}, {}, options);
+  CHECK(open.world().observation_model().planned_action(open.state(), 0) == down);
+  // Another robot's cells block: with a robot below, the plan goes right.
+  Scenario blocked(open_map(10, 10), {{{0, 0}, shape_o}, {{0, 2}, shape_o}}, {}, options);
+  CHECK(blocked.world().observation_model().planned_action(blocked.state(), 0) == right);
+
+  // A fixed O in the top-left room of test map 13_2 (the only way out is a slit): its plans
+  // cover the room, never reconfigure, and end when only unreachable cells are left.
+  const std::vector<std::string> rows{
+      "......@......", ".............", "......@......", "......@......", "......@......",
+      "@@@@@@@@@@..@", "......@......", "......@......", "..@@..@..@@..", "......@......",
+      "......@......", ".............", "......@......"};
+  options.robot_options = {sm::RobotOptions{"O"}};
+  Scenario fixed(rows, {{{0, 0}, shape_o}}, {}, options);
+  const sm::MapReconstruction& model = fixed.world().observation_model();
+  for (int t = 0; t < 100; ++t) {
+    const auto action = model.planned_action(fixed.state(), 0);
+    if (!action) break;
+    REQUIRE(*action < reconfigure);
+    fixed.step({*action});
+    REQUIRE(fixed.legal(0));
+  }
+  CHECK_FALSE(model.planned_action(fixed.state(), 0).has_value());
+  CHECK(fixed.state().covered_count == 30);  // the room: x 0..5, y 0..4
+  CHECK(model.known({7, 1}));                // seen through the slit, out of reach
 }
 
 TEST_CASE("The global state holds the reconstructed map, the robots and coverage and time", "[smorphi][observation]") {

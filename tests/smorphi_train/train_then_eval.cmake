@@ -80,4 +80,23 @@ execute_process(COMMAND ${SMORPHI} eval --map ${MAPS}/test/13_1.map --agents 2 -
 if(_rc EQUAL 0 OR NOT _err MATCHES "trained on observations of")
   message(FATAL_ERROR "eval --policy accepted a world with other observations (${_rc}): ${_err}")
 endif()
+
+# The next-step option: recorded in config.json; its policies need it at evaluation and
+# refuse a world without it.
+set(_hint ${WORK}/hint)
+run(train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 40 --eval-interval 1 --eval-episodes 1
+  --set num_envs=2 --set batch_size=256 --set minibatch_size=128 --set epochs=1 --set hidden_sizes=16 --quiet
+  --next-step --steps 256 --out ${_hint})
+file(READ ${_hint}/config.json _config)
+string(JSON _next GET "${_config}" smorphi next_step)
+if(NOT _next)
+  message(FATAL_ERROR "config.json does not record the next-step option")
+endif()
+run(eval --map ${MAPS}/test/13_1.map --agents 2 --episodes 1 --seed 5 --max-steps 40 --next-step
+  --policy ${_hint}/policy.ckpt)
+execute_process(COMMAND ${SMORPHI} eval --map ${MAPS}/test/13_1.map --agents 2 --episodes 1 --seed 5
+  --policy ${_hint}/policy.ckpt RESULT_VARIABLE _rc ERROR_VARIABLE _err)
+if(_rc EQUAL 0 OR NOT _err MATCHES "trained on observations of 230 values.*the world has 225")
+  message(FATAL_ERROR "a next-step policy was run without the option (${_rc}): ${_err}")
+endif()
 message("train, resume and eval --policy: ok")

@@ -16,6 +16,7 @@
 
 #include <decpomdp/smorphi/robot.hpp>
 #include <decpomdp/smorphi/shapes.hpp>
+#include <decpomdp/smorphi/world.hpp>
 
 #ifndef DECPOMDP_SMORPHI_MAPS
 #define DECPOMDP_SMORPHI_MAPS "plugins/smorphi/maps"
@@ -52,12 +53,31 @@ inline CLI::Validator whole_number(bool positive) {
 std::vector<decpomdp::smorphi::RobotOptions> parse_fixed_shapes(const std::string& list, std::size_t agents,
                                                                 const decpomdp::smorphi::ShapeSet& shapes);
 
+/// The world settings that `smorphi train`, `eval` and `compare` share.
+struct WorldFlags {
+  std::size_t agents = 2;
+  std::string fixed_shapes;  ///< `--fixed-shapes`: see parse_fixed_shapes()
+  bool mask = false;
+  bool next_step = false;  ///< observations hold the planned action (an extension)
+  std::optional<std::size_t> dynamic;
+  std::optional<int> max_steps;
+  int window = 6;
+};
+
+/// The help of `--next-step`.
+inline constexpr const char* next_step_help =
+    "Each observation also holds the robot's planned action: the first action of a shortest plan, on the team's "
+    "reconstructed map, to cover a known uncovered cell (an extension of the paper's observation)";
+
+/// The world configuration these flags describe on a map of these shapes. Throws
+/// UsageError on a bad `--fixed-shapes`.
+decpomdp::smorphi::WorldConfig world_config(const WorldFlags& flags, const decpomdp::smorphi::ShapeSet& shapes);
+
 /// The settings of one training run: `smorphi train`'s options.
-struct TrainOptions {
+struct TrainOptions : WorldFlags {
   std::string map;  ///< one map instead of the training maps of `size`
   int size = 13;
   std::string maps_dir = default_maps_dir;
-  std::size_t agents = 2;
   std::string algo = "mappo";
   std::string preset = "coverage";
   std::vector<std::string> set;  ///< FIELD=VALUE overrides of the preset
@@ -65,11 +85,6 @@ struct TrainOptions {
   double time_limit = 0.0;  ///< seconds; 0: none
   std::size_t threads = 2;
   std::uint64_t seed = 1;
-  std::string fixed_shapes;
-  bool mask = false;
-  std::optional<std::size_t> dynamic;
-  std::optional<int> max_steps;
-  int window = 6;
   std::uint64_t eval_interval = 10;
   std::uint64_t eval_episodes = 2;
   std::string out;

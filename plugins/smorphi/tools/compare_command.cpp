@@ -140,14 +140,7 @@ RunState run_state(const TrainOptions& run) {
 
 // The evaluation world on a map: the runs' robots and world settings.
 sm::World eval_world(const std::shared_ptr<const sm::MapData>& map, const TrainOptions& t) {
-  sm::WorldConfig config;
-  config.robots = t.agents;
-  config.robot_options = parse_fixed_shapes(t.fixed_shapes, t.agents, map->shapes());
-  config.dynamic_obstacles = t.dynamic;
-  config.window = t.window;
-  config.max_steps = t.max_steps;
-  config.action_mask = t.mask;
-  return sm::make_world(map, config);
+  return sm::make_world(map, world_config(t, map->shapes()));
 }
 
 std::unique_ptr<sm::Controller> baseline(const std::string& name) {
@@ -435,6 +428,7 @@ void add_compare_command(CLI::App& app) {
   c->add_option("--set", o->train.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
   c->add_option("--fixed-shapes", o->train.fixed_shapes, "Shape per robot for fixed-morphology robots (e.g. O,I)");
   c->add_flag("--mask", o->train.mask, "Turn the action mask on (training and evaluation)");
+  c->add_flag("--next-step", o->train.next_step, next_step_help);
   c->add_option("--dynamic", o->train.dynamic, "Dynamic obstacles (default max(1, round(free cells / 60)))");
   c->add_option("--eval-interval", o->train.eval_interval, "Evaluate on the training maps every this many iterations")
       ->capture_default_str();

@@ -29,23 +29,17 @@ namespace {
 
 namespace sm = decpomdp::smorphi;
 
-struct EvalOptions {
+struct EvalOptions : WorldFlags {
   std::string map;
-  std::size_t agents = 2;
   std::string planner;
   std::string policy;
   bool sample = false;
-  std::string fixed_shapes;
-  std::optional<std::size_t> dynamic;
   std::size_t episodes = 1;
   std::uint64_t seed = 0;
   std::string trace;
   bool json = false;
   bool show = false;
   std::optional<int> show_delay_ms;
-  bool mask = false;
-  int window = 6;
-  std::optional<int> max_steps;
 };
 
 // Forwards every event to several observers.
@@ -80,14 +74,7 @@ void run_eval(const EvalOptions& o) {
     std::cerr << "smorphi: warning: " << o.map << ": " << report.uncoverable << " of " << report.free
               << " free cells are not coverable (coverage counts the " << report.coverable << " coverable ones)\n";
   }
-  sm::WorldConfig config;
-  config.robots = o.agents;
-  config.robot_options = parse_fixed_shapes(o.fixed_shapes, o.agents, map->shapes());
-  config.dynamic_obstacles = o.dynamic;
-  config.window = o.window;
-  config.max_steps = o.max_steps;
-  config.action_mask = o.mask;
-  sm::World world = sm::make_world(map, config);
+  sm::World world = sm::make_world(map, world_config(o, map->shapes()));
   std::unique_ptr<sm::Controller> controller = make_controller(o);
 
   const bool tty = isatty(fileno(stdout)) != 0;
@@ -173,6 +160,7 @@ void add_eval_command(CLI::App& app) {
   c->add_option("--show-delay", o->show_delay_ms, "Pause after each shown frame in ms (default 80 on a terminal, else 0)");
   c->add_flag("--mask", o->mask, "Turn the action mask on (the random planner then picks among allowed actions)");
   c->add_option("--window", o->window, "Observation window side")->capture_default_str()->check(CLI::Range(1, 64));
+  c->add_flag("--next-step", o->next_step, next_step_help);
   c->add_option("--max-steps", o->max_steps, "t_s (default 1000 + 50 (N - 2))")->check(whole_number(true));
   json->excludes(show);
   c->callback([o] {
@@ -202,6 +190,18 @@ std::vector<sm::RobotOptions> parse_fixed_shapes(const std::string& list, std::s
                      " agents (one per robot, - for a reconfigurable one)");
   }
   return out;
+}
+
+sm::WorldConfig world_config(const WorldFlags& flags, const sm::ShapeSet& shapes) {
+  sm::WorldConfig config;
+  config.robots = flags.agents;
+  config.robot_options = parse_fixed_shapes(flags.fixed_shapes, flags.agents, shapes);
+  config.dynamic_obstacles = flags.dynamic;
+  config.window = flags.window;
+  config.next_step = flags.next_step;
+  config.max_steps = flags.max_steps;
+  config.action_mask = flags.mask;
+  return config;
 }
 
 }  // namespace smorphi_cli

@@ -77,6 +77,7 @@ nlohmann::json world_section(const TrainOptions& o) {
   s["fixed_shapes"] = o.fixed_shapes;
   s["action_mask"] = o.mask;
   s["window"] = o.window;
+  s["next_step"] = o.next_step;
   s["dynamic_obstacles"] = o.dynamic ? nlohmann::json(*o.dynamic) : nlohmann::json("default");
   s["max_steps"] = o.max_steps ? nlohmann::json(*o.max_steps) : nlohmann::json("default");
   s["preset"] = o.preset;
@@ -107,17 +108,10 @@ nlohmann::json run_description(const TrainOptions& o) {
 TrainResult train_team(const TrainOptions& o) {
   if (o.out.empty()) throw UsageError("--out is required");
   const std::vector<fs::path> maps = training_maps(o);
-  sm::WorldConfig world_config;
-  world_config.robots = o.agents;
-  world_config.dynamic_obstacles = o.dynamic;
-  world_config.window = o.window;
-  world_config.max_steps = o.max_steps;
-  world_config.action_mask = o.mask;
   std::vector<sm::World> worlds;
   for (const fs::path& p : maps) {
     auto data = std::make_shared<const sm::MapData>(sm::load_map(p), sm::ShapeSet::smorphi());
-    world_config.robot_options = parse_fixed_shapes(o.fixed_shapes, o.agents, data->shapes());
-    worlds.push_back(sm::make_world(data, world_config));
+    worlds.push_back(sm::make_world(data, world_config(o, data->shapes())));
   }
 
   const decpomdp::ppo::Config config = training_config(o);
@@ -221,6 +215,7 @@ void add_train_command(CLI::App& app) {
   c->add_option("--dynamic", o->dynamic, "Dynamic obstacles (default max(1, round(free cells / 60)))");
   c->add_option("--max-steps", o->max_steps, "t_s (default 1000 + 50 (N - 2))")->check(CLI::PositiveNumber);
   c->add_option("--window", o->window, "Observation window side")->capture_default_str()->check(CLI::Range(1, 64));
+  c->add_flag("--next-step", o->next_step, next_step_help);
   c->add_option("--eval-interval", o->eval_interval, "Evaluate every this many iterations")->capture_default_str();
   c->add_option("--eval-episodes", o->eval_episodes, "Evaluation episodes per training map")->capture_default_str();
   c->add_option("--out", o->out, "Run folder")->required();

@@ -48,7 +48,8 @@ class PolicyController final : public Controller {
                                   std::to_string(policy_.spaces().observation_size) + " values and " +
                                   std::to_string(policy_.spaces().action_width) + " actions, the world has " +
                                   std::to_string(decision.observation_size) + " and " +
-                                  std::to_string(decision.action_count));
+                                  std::to_string(decision.action_count) +
+                                  " (the window side, the number of robots and the next-step option must match training)");
     }
     policy_.act(decision.observations, decision.mask, actions, rng_, greedy_);
   }

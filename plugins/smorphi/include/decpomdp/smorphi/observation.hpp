@@ -10,6 +10,7 @@
 /// | 6 w² | S | own shape, one-hot |
 /// | 6 w² + S | 2 N | anchors `(x / W, y / H)`, own first, then the others in index order |
 /// | 6 w² + S + 2 N | 3 | nearest known uncovered cell: `(dx / W, dy / H, none)`; `none` = 1 (and dx = dy = 0) when no uncovered cell is known |
+/// | 6 w² + S + 2 N + 3 | A | only with the next-step option (an extension of the paper's observation): planned_action() one-hot over the robot's A actions; all zero when there is none |
 ///
 /// Global state (`W × H` map):
 ///
@@ -21,12 +22,14 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "decpomdp/concepts.hpp"
@@ -41,6 +44,7 @@ struct ObservationLayout {
   std::size_t shape = 0;      ///< offset of the shape one-hot
   std::size_t positions = 0;  ///< offset of the anchors
   std::size_t nearest = 0;    ///< offset of the nearest-uncovered triple
+  std::size_t next_step = 0;  ///< offset of the planned-action one-hot (equal to size when the option is off)
   std::size_t size = 0;       ///< total length
 };
 
@@ -72,7 +76,12 @@ class MapReconstruction {
   /// @brief A model for a map, with a window of side @p window.
   /// @param map The map it observes (a later reset on another map adapts).
   /// @param window The window side (at least 1).
-  explicit MapReconstruction(const MapData& map, int window = 6) : window_(window) {
+  /// @param next_step Also observe planned_action().
+  /// @param fixed_shape Empty, or per robot: non-zero if it never reconfigures (its plans
+  /// use moves only).
+  explicit MapReconstruction(const MapData& map, int window = 6, bool next_step = false,
+                             std::vector<std::uint8_t> fixed_shape = {})
+      : window_(window), next_step_(next_step), fixed_shape_(std::move(fixed_shape)) {
     if (window < 1) throw std::invalid_argument("MapReconstruction: the window side must be at least 1");
     prepare(map);
   }
@@ -80,6 +89,9 @@ class MapReconstruction {
   /// @brief The window side.
   /// @return w.
   [[nodiscard]] int window() const noexcept { return window_; }
+  /// @brief Whether observations hold the planned action.
+  /// @return The constructor's @p next_step.
+  [[nodiscard]] bool next_step() const noexcept { return next_step_; }
 
   /// @brief The observation layout in a world.
   /// @param state The world.
@@ -91,7 +103,8 @@ class MapReconstruction {
     l.shape = 6 * l.window * l.window;
     l.positions = l.shape + state.map->shapes().size();
     l.nearest = l.positions + 2 * state.robots();
-    l.size = l.nearest + 3;
+    l.next_step = l.nearest + 3;
+    l.size = l.next_step + (next_step_ ? 4 + state.map->shapes().max_transitions_from() : 0);
     return l;
   }
   /// @brief The global state layout in a world.
@@ -231,6 +244,82 @@ class MapReconstruction {
     }
   }
 
+  /// @brief The first action of a shortest plan that brings the robot to cover a known
+  /// uncovered cell, in its own configuration space on the reconstructed map: breadth-first
+  /// over placements (shape, anchor) by the four moves and the reconfigurations. A placement
+  /// may hold no cell off the map or known to be an obstacle (unknown cells count as free,
+  /// as for nearest_uncovered()), nor a cell another robot stands on now; a reconfiguration
+  /// needs its whole workspace known and free of both. The dynamic obstacles are ignored
+  /// (they move). Of equally short plans the one whose actions have the lower indices, first
+  /// action first, wins.
+  /// @param state The world.
+  /// @param robot Robot index.
+  /// @return The action (0 up, 1 down, 2 left, 3 right, 4 + k the k-th reconfiguration of
+  /// the current shape), or nothing if no known uncovered cell can be reached.
+  [[nodiscard]] std::optional<int> planned_action(const WorldState& state, std::size_t robot) const {
+    const MapData& map = *state.map;
+    const ShapeSet& shapes = map.shapes();
+    const int w = map.width();
+    const int h = map.height();
+    const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    const auto own = static_cast<std::uint8_t>(robot + 1);
+    const auto open = [&](Cell c, bool need_known) {
+      if (c.x < 0 || c.y < 0 || c.x >= w || c.y >= h) return false;
+      const std::uint8_t occ = state.occupancy[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c.x)];
+      if (occ != 0 && occ != own && occ != dynamic_mark) return false;  // another robot stands there now
+      const bool known = bit(known_, c);
+      return known ? !bit(static_, c) : !need_known;
+    };
+    const auto fits = [&](std::size_t shape, Cell anchor) {
+      for (const Cell f : shapes.shape(shape).footprint) {
+        if (!open(anchor + f, false)) return false;
+      }
+      return true;
+    };
+    const auto useful = [&](std::size_t shape, Cell anchor) {
+      for (const Cell f : shapes.shape(shape).footprint) {
+        const Cell c = anchor + f;
+        if (bit(known_, c) && !bit(static_, c) && !bit(known_covered_, c)) return true;
+      }
+      return false;
+    };
+    const bool may_reconfigure = robot >= fixed_shape_.size() || fixed_shape_[robot] == 0;
+    const auto id = [&](std::size_t shape, Cell a) {
+      return shape * n + static_cast<std::size_t>(a.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(a.x);
+    };
+    first_action_.assign(shapes.size() * n, -1);
+    plan_queue_.clear();
+    const Pose start = state.poses[robot];
+    first_action_[id(start.shape, start.anchor)] = 0;
+    plan_queue_.push_back(start);
+    static constexpr std::array<Cell, 4> moves{Cell{0, -1}, Cell{0, 1}, Cell{-1, 0}, Cell{1, 0}};
+    for (std::size_t head = 0; head < plan_queue_.size(); ++head) {
+      const Pose u = plan_queue_[head];
+      const int inherited = first_action_[id(u.shape, u.anchor)];
+      const std::vector<std::size_t>& out = shapes.transitions_from(u.shape);
+      const std::size_t actions = 4 + (may_reconfigure ? out.size() : 0);
+      for (std::size_t a = 0; a < actions; ++a) {
+        Pose v = u;
+        if (a < 4) {
+          v.anchor = u.anchor + moves[a];
+          if (!fits(v.shape, v.anchor)) continue;
+        } else {
+          const Transition& t = shapes.transitions()[out[a - 4]];
+          const bool clear = std::all_of(t.workspace.begin(), t.workspace.end(),
+                                         [&](Cell c) { return open(u.anchor + c, true); });
+          v = {u.anchor + t.anchor_shift, t.to};
+          if (!clear || !fits(v.shape, v.anchor)) continue;
+        }
+        int& first = first_action_[id(v.shape, v.anchor)];
+        if (first >= 0) continue;
+        first = head == 0 ? static_cast<int>(a) : inherited;
+        if (useful(v.shape, v.anchor)) return first;
+        plan_queue_.push_back(v);
+      }
+    }
+    return std::nullopt;
+  }
+
   /// @brief Writes robot @p robot's observation (layout in the file's documentation).
   /// @param state The world.
   /// @param robot Robot index.
@@ -286,6 +375,9 @@ class MapReconstruction {
       out[l.nearest + 1] = static_cast<float>(target->y - a.y) * sy;
     } else {
       out[l.nearest + 2] = 1.0f;
+    }
+    if (next_step_) {
+      if (const auto action = planned_action(state, robot)) out[l.next_step + static_cast<std::size_t>(*action)] = 1.0f;
     }
   }
 
@@ -433,6 +525,8 @@ class MapReconstruction {
   }
 
   int window_;
+  bool next_step_ = false;
+  std::vector<std::uint8_t> fixed_shape_;
   const MapData* prepared_for_ = nullptr;
   std::size_t prepared_cells_ = 0;
   std::size_t words_ = 0;
@@ -444,6 +538,8 @@ class MapReconstruction {
   mutable std::vector<std::uint64_t> visited_;
   mutable std::vector<std::uint64_t> front_;
   mutable std::vector<std::uint64_t> next_;
+  mutable std::vector<int> first_action_;  // planned_action(): per placement, the plan's first action (-1: not reached)
+  mutable std::vector<Pose> plan_queue_;
 };
 
 static_assert(decpomdp::ObservationModel<MapReconstruction, WorldState>);

@@ -40,6 +40,7 @@ struct WorldConfig {
   std::vector<RobotOptions> robot_options;        ///< empty, or one per robot (fixed shapes)
   std::optional<std::size_t> dynamic_obstacles;   ///< K; default max(1, round(free cells / 60))
   int window = 6;                                 ///< observation window side
+  bool next_step = false;                         ///< observations also hold MapReconstruction::planned_action() (an extension)
   std::optional<int> max_steps;                   ///< t_s; default 1000 + 50 (N - 2)
   bool action_mask = false;                       ///< offer an action mask (off: all ones)
   std::optional<StartState> start;                ///< fixed start instead of random placement
@@ -104,7 +105,9 @@ template <class Reward = TableOne>
   options.action_mask = config.action_mask;
   options.start = config.start;
   CoverageDynamics dynamics(map, std::move(options), config.robots);
-  MapReconstruction observation(*map, config.window);
+  std::vector<std::uint8_t> fixed_shape;
+  for (const auto& robot : robots) fixed_shape.push_back(robot.fixed_shape() ? 1 : 0);
+  MapReconstruction observation(*map, config.window, config.next_step, std::move(fixed_shape));
   return BasicWorld<Reward>(std::move(dynamics), std::move(robots), std::move(observation), std::move(reward));
 }
 
