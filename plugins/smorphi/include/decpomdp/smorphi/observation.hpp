@@ -265,7 +265,8 @@ class MapReconstruction {
     const auto own = static_cast<std::uint8_t>(robot + 1);
     const auto open = [&](Cell c, bool need_known) {
       if (c.x < 0 || c.y < 0 || c.x >= w || c.y >= h) return false;
-      const std::uint8_t occ = state.occupancy[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c.x)];
+      const std::uint8_t occ =
+          state.occupancy[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c.x)];
       if (occ != 0 && occ != own && occ != dynamic_mark) return false;  // another robot stands there now
       const bool known = bit(known_, c);
       return known ? !bit(static_, c) : !need_known;
@@ -538,7 +539,7 @@ class MapReconstruction {
   mutable std::vector<std::uint64_t> visited_;
   mutable std::vector<std::uint64_t> front_;
   mutable std::vector<std::uint64_t> next_;
-  mutable std::vector<int> first_action_;  // planned_action(): per placement, the plan's first action (-1: not reached)
+  mutable std::vector<int> first_action_;  // planned_action(): per placement, its plan's first action (-1: none yet)
   mutable std::vector<Pose> plan_queue_;
 };
 
