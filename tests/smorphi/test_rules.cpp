@@ -609,17 +609,19 @@ TEST_CASE("The nearest uncovered cell comes from the shared reconstructed map, t
   }
 }
 
+// Test map 13_2: rooms joined by 1-cell slits (I only) and a 2-wide shaft (O only). The
+// top-left room's only way out is the slit at (6, 1).
+const std::vector<std::string> rooms_13_2{
+    "......@......", ".............", "......@......", "......@......", "......@......",
+    "@@@@@@@@@@..@", "......@......", "......@......", "..@@..@..@@..", "......@......",
+    "......@......", ".............", "......@......"};
+
 TEST_CASE("The next-step option: a robot that follows its planned action covers a map of rooms alone",
           "[smorphi][observation]") {
-  // Test map 13_2. The robot starts as an O in the top-left room, whose only way out is the
-  // 1-cell slit at (6, 1): the plan must reconfigure before it can leave.
-  const std::vector<std::string> rows{
-      "......@......", ".............", "......@......", "......@......", "......@......",
-      "@@@@@@@@@@..@", "......@......", "......@......", "..@@..@..@@..", "......@......",
-      "......@......", ".............", "......@......"};
+  // The robot starts as an O in the top-left room: the plan must reconfigure before it can leave.
   Options options;
   options.next_step = true;
-  Scenario w(rows, {{{0, 0}, shape_o}}, {}, options);
+  Scenario w(rooms_13_2, {{{0, 0}, shape_o}}, {}, options);
   const sm::MapReconstruction& model = w.world().observation_model();
   const sm::ObservationLayout l = model.observation_layout(w.state());
   REQUIRE(l.next_step == l.nearest + 3);
@@ -658,14 +660,10 @@ TEST_CASE("The next-step option: ties go to the lower action, and a fixed robot 
   Scenario blocked(open_map(10, 10), {{{0, 0}, shape_o}, {{0, 2}, shape_o}}, {}, options);
   CHECK(blocked.world().observation_model().planned_action(blocked.state(), 0) == right);
 
-  // A fixed O in the top-left room of test map 13_2 (the only way out is a slit): its plans
-  // cover the room, never reconfigure, and end when only unreachable cells are left.
-  const std::vector<std::string> rows{
-      "......@......", ".............", "......@......", "......@......", "......@......",
-      "@@@@@@@@@@..@", "......@......", "......@......", "..@@..@..@@..", "......@......",
-      "......@......", ".............", "......@......"};
+  // A fixed O in the top-left room of test map 13_2: its plans cover the room, never
+  // reconfigure, and end when only unreachable cells are left.
   options.robot_options = {sm::RobotOptions{"O"}};
-  Scenario fixed(rows, {{{0, 0}, shape_o}}, {}, options);
+  Scenario fixed(rooms_13_2, {{{0, 0}, shape_o}}, {}, options);
   const sm::MapReconstruction& model = fixed.world().observation_model();
   for (int t = 0; t < 100; ++t) {
     const auto action = model.planned_action(fixed.state(), 0);
