@@ -23,7 +23,11 @@ option(DECPOMDP_BUILD_DOCS "Add the Doxygen 'docs' target" ${_top_level})
 option(DECPOMDP_BUILD_BENCHMARKS "Build the benchmarks" ${_top_level})
 option(DECPOMDP_MPI "Build MPI data-parallel training where Open MPI is found" ${_top_level})
 option(DECPOMDP_HEADER_CHECK "Compile every public header on its own (a test target)" ${_top_level})
-option(DECPOMDP_NATIVE "Compile this project's programs for the build machine's CPU (-march=native)" ${_top_level})
+option(DECPOMDP_NATIVE "Compile this project's programs for the build machine's CPU (-march=native; results then differ between machines)" OFF)
+# Results (trained policies, documented figures) depend on the instructions Eigen is built
+# with; one fixed level that current x86-64 machines all run makes them the same everywhere.
+set(DECPOMDP_ARCH "x86-64-v3" CACHE STRING
+  "Instruction level of this project's programs on x86-64 when DECPOMDP_NATIVE is off (empty: the compiler's default)")
 option(DECPOMDP_WERROR "Treat warnings in this project's programs as errors" OFF)
 set(DECPOMDP_SANITIZE "" CACHE STRING "Sanitizers for this project's programs, e.g. address,undefined")
 set(DECPOMDP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
@@ -53,11 +57,16 @@ target_link_libraries(decpomdp INTERFACE Eigen3::Eigen Boost::headers nlohmann_j
 
 # Settings for the programs this project builds (tests, examples, tools, benchmarks), never
 # for consumers of the installed targets.
+set(_decpomdp_arch "")
+if(DECPOMDP_ARCH AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(_decpomdp_arch "${DECPOMDP_ARCH}")
+endif()
 add_library(decpomdp_program_options INTERFACE)
 target_compile_options(decpomdp_program_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   $<$<BOOL:${DECPOMDP_WERROR}>:-Werror>
   $<$<BOOL:${DECPOMDP_NATIVE}>:-march=native>
+  $<$<AND:$<NOT:$<BOOL:${DECPOMDP_NATIVE}>>,$<BOOL:${_decpomdp_arch}>>:-march=${DECPOMDP_ARCH}>
   # With AVX-512 (-march=native on such a CPU), GCC 12 reports false maybe-uninitialized
   # warnings inside its own intrinsics headers as Eigen uses them.
   $<$<AND:$<BOOL:${DECPOMDP_NATIVE}>,$<CXX_COMPILER_ID:GNU>>:-Wno-maybe-uninitialized>)

@@ -69,7 +69,7 @@ std::vector<decpomdp::smorphi::World> smorphi_worlds(int size, std::size_t agent
   namespace sm = decpomdp::smorphi;
   sm::WorldConfig config;
   config.robots = agents;
-  config.action_mask = true;
+  config.mask = decpomdp::smorphi::MaskMode::knowledge;
   config.next_step = next_step;
   std::vector<sm::World> worlds;
   for (const auto& file :

@@ -156,7 +156,8 @@ class Composed {
   }
 
   /// @brief Allowed actions: those beyond an agent's count are 0, then the agent's own
-  /// mask (MaskedAgent) and the dynamics' mask (if it has one) apply.
+  /// mask (MaskedAgent), the dynamics' mask and the observation model's mask (each if it
+  /// has one) apply.
   /// @param mask Receives `num_agents() * max_action_count()` flags.
   void action_mask(std::span<std::uint8_t> mask) const {
     const std::size_t width = max_action_count();
@@ -169,6 +170,7 @@ class Composed {
       if constexpr (requires { dynamics_.action_mask(state_, std::span<const A>(agents_), i, own); }) {
         dynamics_.action_mask(state_, std::span<const A>(agents_), i, own);
       }
+      if constexpr (requires { observation_.action_mask(state_, i, own); }) observation_.action_mask(state_, i, own);
     }
   }
 

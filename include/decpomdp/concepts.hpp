@@ -104,7 +104,9 @@ concept WritesObservation = requires(const M& m, const W& world, std::size_t age
 ///
 /// Optional: StateModel (a global state for centralised critics), and
 /// `void reset(const W&)` / `void update(const W&)` for models with memory (such as a
-/// reconstructed map), called after the world's reset and after each step.
+/// reconstructed map), called after the world's reset and after each step, and
+/// `void action_mask(const W&, std::size_t agent, std::span<std::uint8_t>) const`, a mask
+/// built from what the agent knows (decpomdp::Composed applies it).
 ///
 /// @code
 /// struct SeesOwnCell {

@@ -1,6 +1,6 @@
 # The Smorphi plugin: its rules, maps, world, baselines, traces and the `smorphi` program.
 decpomdp_add_tests(smorphi_tests
-  SOURCES test_rules.cpp test_maps.cpp test_world.cpp test_replay.cpp test_greedy.cpp
+  SOURCES test_rules.cpp test_knowledge.cpp test_maps.cpp test_world.cpp test_replay.cpp test_greedy.cpp
   LIBS decpomdp::smorphi)
 # Many episodes per map: too slow under the sanitizers (so not built there).
 if(NOT DECPOMDP_SANITIZE)

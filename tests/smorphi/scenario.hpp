@@ -31,9 +31,10 @@ inline constexpr std::size_t shape_i = 1;
 struct Options {
   std::optional<int> max_steps;
   std::vector<sm::RobotOptions> robot_options;
-  bool action_mask = false;
+  sm::MaskMode mask = sm::MaskMode::none;
   int window = 6;
   bool next_step = false;
+  bool share_shapes = false;
   sm::ShapeSet shapes = sm::ShapeSet::smorphi();
 };
 
@@ -44,9 +45,10 @@ inline sm::World make(const std::vector<std::string>& rows, std::vector<sm::Pose
   config.robots = robots.size();
   config.robot_options = options.robot_options;
   config.max_steps = options.max_steps;
-  config.action_mask = options.action_mask;
+  config.mask = options.mask;
   config.window = options.window;
   config.next_step = options.next_step;
+  config.share_shapes = options.share_shapes;
   config.start = sm::StartState{std::move(robots), std::move(dynamic)};
   return sm::make_world(map, config);
 }

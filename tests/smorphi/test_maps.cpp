@@ -1,6 +1,7 @@
 // Map files: the MovingAI loader and its errors, the shipped maps (each needs
 // reconfiguration for full coverage), the generator and the checker.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -34,6 +35,7 @@ std::string error_of(const std::string& text) {
 struct Entry {
   std::string path;
   int size = 0;
+  std::uint64_t seed = 0;
   std::string kind;
 };
 
@@ -46,8 +48,7 @@ std::vector<Entry> manifest() {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream fields(line);
     Entry e;
-    long long seed = 0;
-    fields >> e.path >> e.size >> seed >> e.kind;
+    fields >> e.path >> e.size >> e.seed >> e.kind;
     REQUIRE(fields);
     out.push_back(e);
   }
@@ -115,13 +116,13 @@ TEST_CASE("Malformed maps give an error naming file, line and column", "[smorphi
   }
 }
 
-TEST_CASE("The manifest lists every shipped map: 13, 16, 18 and 20 for training and test, three comparison maps",
+TEST_CASE("The manifest lists every shipped map: 13, 16, 18 and 20 for training, validation and test, three comparison maps",
           "[smorphi][maps]") {
   const auto entries = manifest();
   std::set<std::string> listed;
   for (const Entry& e : entries) listed.insert(e.path);
   std::set<std::string> files;
-  for (const auto& dir : {"train", "test", "compare"}) {
+  for (const auto& dir : {"train", "test", "validation", "compare"}) {
     for (const auto& f : std::filesystem::directory_iterator(maps_dir / dir)) {
       files.insert(std::string(dir) + "/" + f.path().filename().string());
     }
@@ -130,16 +131,33 @@ TEST_CASE("The manifest lists every shipped map: 13, 16, 18 and 20 for training 
   for (const int size : {13, 16, 18, 20}) {
     int train = 0;
     int test = 0;
+    int validation = 0;
     for (const Entry& e : entries) {
       train += (e.size == size && e.path.rfind("train/", 0) == 0) ? 1 : 0;
       test += (e.size == size && e.path.rfind("test/", 0) == 0) ? 1 : 0;
+      validation += (e.size == size && e.path.rfind("validation/", 0) == 0) ? 1 : 0;
     }
     CHECK(train >= 1);
     CHECK(test >= 3);
+    CHECK(validation >= 8);
   }
   int compare = 0;
   for (const Entry& e : entries) compare += e.path.rfind("compare/", 0) == 0 ? 1 : 0;
   CHECK(compare >= 3);
+}
+
+TEST_CASE("The validation maps are the generator's maps of their seeds", "[smorphi][maps]") {
+  int checked = 0;
+  for (const Entry& e : manifest()) {
+    if (e.path.rfind("validation/", 0) != 0) continue;
+    INFO(e.path);
+    sm::GeneratorOptions o;
+    o.size = e.size;
+    o.seed = e.seed;
+    CHECK(sm::generate_map(o) == sm::load_map(maps_dir / e.path));
+    ++checked;
+  }
+  CHECK(checked >= 32);
 }
 
 TEST_CASE("Every shipped map needs reconfiguration: O-only and I-only below 100 %, reconfigurable 100 %",

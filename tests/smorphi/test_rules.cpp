@@ -517,9 +517,9 @@ TEST_CASE("A robot fixed in one shape never reconfigures", "[smorphi][rules]") {
   CHECK(w.reward(0) == -2.0);
 }
 
-TEST_CASE("The optional action mask clears the actions the first check rejects", "[smorphi][rules]") {
+TEST_CASE("The oracle mask clears the actions the first check rejects", "[smorphi][rules]") {
   Options options;
-  options.action_mask = true;
+  options.mask = sm::MaskMode::oracle;
   Scenario w(open_map(10, 10), {{{0, 0}, shape_o}, {{3, 0}, shape_o}}, {}, options);
   std::vector<std::uint8_t> mask(2 * 5);
   w.world().action_mask(mask);
@@ -606,6 +606,57 @@ TEST_CASE("The nearest uncovered cell comes from the shared reconstructed map, t
     const auto lc = c.world().observation_model().observation_layout(c.state());
     CHECK(oc[lc.nearest + 2] == 1.0f);
     CHECK(oc[lc.nearest] == 0.0f);
+  }
+}
+
+// The nearest uncovered cell by a plain breadth-first search over cells, for comparison.
+std::optional<Cell> nearest_by_plain_search(const sm::MapReconstruction& model, const sm::WorldState& s, std::size_t r) {
+  const sm::Grid& g = s.map->grid();
+  const auto passable = [&](Cell c) { return g.in_bounds(c) && !(model.known(c) && g.blocked(g.index(c))); };
+  std::vector<int> dist(g.size(), -1);
+  std::vector<Cell> queue{s.poses[r].anchor};
+  dist[g.index(queue[0])] = 0;
+  std::optional<Cell> best;
+  int best_dist = -1;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const Cell c = queue[q];
+    const int d = dist[g.index(c)];
+    if (best_dist >= 0 && d > best_dist) break;
+    if (model.known(c) && !g.blocked(g.index(c)) && !model.known_covered(c)) {
+      if (!best || c.y < best->y || (c.y == best->y && c.x < best->x)) best = c;
+      best_dist = d;
+    }
+    for (const Cell m : sm::move_offsets) {
+      const Cell n = c + m;
+      if (passable(n) && dist[g.index(n)] < 0) {
+        dist[g.index(n)] = d + 1;
+        queue.push_back(n);
+      }
+    }
+  }
+  return best;
+}
+
+TEST_CASE("The nearest uncovered cell agrees with a plain search on maps of any width", "[smorphi][observation]") {
+  decpomdp::Rng rng{11};
+  for (const int width : {13, 63, 64, 65, 130}) {
+    for (int trial = 0; trial < 4; ++trial) {
+      auto rows = open_map(width, 12);
+      for (auto& row : rows) {
+        for (char& c : row) c = rng.uniform01() < 0.15 ? '@' : '.';
+      }
+      const sm::MapData data(sm::Grid::from_rows(rows), sm::ShapeSet::smorphi());
+      REQUIRE_FALSE(data.start_placements().empty());
+      const auto id = static_cast<std::size_t>(data.start_placements().front());
+      Scenario w(rows, {{data.grid().cell(id % data.cells()), id / data.cells()}}, {}, Options{});
+      const sm::MapReconstruction& model = w.world().observation_model();
+      for (int t = 0; t < 60; ++t) {
+        INFO("width " << width << " trial " << trial << " step " << t);
+        CHECK(model.nearest_uncovered(w.state(), 0) == nearest_by_plain_search(model, w.state(), 0));
+        if (w.state().complete()) break;
+        w.step({static_cast<int>(rng.uniform_int(5))});
+      }
+    }
   }
 }
 

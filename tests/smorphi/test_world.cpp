@@ -263,7 +263,7 @@ TEST_CASE("A three-shape robot: footprints, legal and blocked transitions, actio
   }
   SECTION("the action mask knows the shapes' transitions") {
     Options masked = options;
-    masked.action_mask = true;
+    masked.mask = sm::MaskMode::knowledge;
     Scenario m(open_map(10, 10), {{{2, 2}, shape_o}}, {}, masked);
     std::vector<std::uint8_t> mask(6);
     m.world().action_mask(mask);

@@ -29,21 +29,10 @@ if(TARGET smorphi)
     EXPECT "^smorphi: error: --set rate=1: unknown field 'rate'\n$")
 endif()
 
-# The shipped policies still fit the world's observations and cover an unseen test map
-# (file; robots; a test map whose first evaluation episode the policy covers; the
-# observation option it was trained with).
+# The shipped policies: the manifest lists them, each records the world it needs and covers
+# a validation map of its size (policies.cmake).
 if(TARGET smorphi)
-  foreach(_team "13x13-2-mappo;2;13_1;--next-step" "16x16-3-mappo;3;16_1;--next-step"
-                "18x18-4-mappo;4;18_2;--next-step" "20x20-5-mappo;5;20_1;--next-step"
-                "13x13-2-mappo-paper-observation;2;13_1;" "16x16-3-mappo-paper-observation;3;16_1;"
-                "18x18-4-mappo-paper-observation;4;18_2;" "20x20-5-mappo-paper-observation;5;20_1;")
-    list(GET _team 0 _file)
-    list(GET _team 1 _agents)
-    list(GET _team 2 _map)
-    list(GET _team 3 _option)
-    decpomdp_add_program_test(smorphi:shipped_policy_${_file}
-      COMMAND ${_smorphi} eval --map ${_maps}/test/${_map}.map --agents ${_agents} --mask ${_option} --sample
-        --episodes 1 --seed 2024 --policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/${_file}.ckpt
-      EXPECT "^episode 0: steps [0-9]+, coverage 100.00 %, return [-0-9.]+, terminated\n")
-  endforeach()
+  add_test(NAME smorphi:shipped_policies
+    COMMAND ${CMAKE_COMMAND} -DSMORPHI=$<TARGET_FILE:smorphi> -DMAPS=${DECPOMDP_SMORPHI_MAPS_DIR}
+      -DPOLICIES=${PROJECT_SOURCE_DIR}/plugins/smorphi/policies -P ${CMAKE_CURRENT_SOURCE_DIR}/policies.cmake)
 endif()

@@ -4,7 +4,7 @@
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(_run ${WORK}/run)
-set(_common train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 40 --eval-interval 1 --eval-episodes 1
+set(_common train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 40 --eval-interval 1 --eval-episodes 1 --mask
   --set num_envs=2 --set batch_size=256 --set minibatch_size=128 --set epochs=1 --set hidden_sizes=16 --quiet --out ${_run})
 
 include(${CMAKE_CURRENT_LIST_DIR}/run_smorphi.cmake)
@@ -60,12 +60,13 @@ if(NOT _svg MATCHES "^<svg .*mean episode return.*<polyline.*mean episode length
   message(FATAL_ERROR "curves.svg is not the two-panel chart")
 endif()
 
-foreach(_policy "policy.ckpt;policy;--mask" "policy-best.ckpt;policy;--mask" "policy.ckpt;policy-sampled;--sample")
+# The policy file records the world options (mask, window, robots, observation options):
+# eval needs none of those flags.
+foreach(_policy "policy.ckpt;policy;" "policy-best.ckpt;policy;" "policy.ckpt;policy-sampled;--sample")
   list(GET _policy 0 _file)
   list(GET _policy 1 _name)
   list(GET _policy 2 _flags)
-  run(eval --map ${MAPS}/test/13_1.map --agents 2 --episodes 2 --seed 5 --max-steps 40 --policy ${_run}/${_file}
-    ${_flags} --json)
+  run(eval --map ${MAPS}/test/13_1.map --episodes 2 --seed 5 --max-steps 40 --policy ${_run}/${_file} ${_flags} --json)
   string(JSON _planner GET "${_out}" planner)
   string(JSON _episodes LENGTH "${_out}" episodes)
   string(JSON _steps GET "${_out}" episodes 0 steps)
@@ -74,15 +75,32 @@ foreach(_policy "policy.ckpt;policy;--mask" "policy-best.ckpt;policy;--mask" "po
   endif()
 endforeach()
 
-# The policy's observations must fit: a world of another window is refused.
-execute_process(COMMAND ${SMORPHI} eval --map ${MAPS}/test/13_1.map --agents 2 --episodes 1 --seed 5 --window 5
-  --policy ${_run}/policy.ckpt RESULT_VARIABLE _rc ERROR_VARIABLE _err)
-if(_rc EQUAL 0 OR NOT _err MATCHES "trained on observations of")
-  message(FATAL_ERROR "eval --policy accepted a world with other observations (${_rc}): ${_err}")
+# A world other than the policy's is refused with its cause.
+foreach(_bad "--window;5;--window 6, not 5" "--agents;3;--agents 2, not 3" "--oracle-mask;;the mask .knowledge., not .oracle.")
+  list(GET _bad 0 _flag)
+  list(GET _bad 1 _value)
+  list(GET _bad 2 _cause)
+  execute_process(COMMAND ${SMORPHI} eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 ${_flag} ${_value}
+    --policy ${_run}/policy.ckpt RESULT_VARIABLE _rc ERROR_VARIABLE _err)
+  if(_rc EQUAL 0 OR NOT _err MATCHES "policy.ckpt was trained with ${_cause}")
+    message(FATAL_ERROR "eval --policy accepted ${_flag} ${_value} (${_rc}): ${_err}")
+  endif()
+endforeach()
+
+# Training on generated maps: config.json says so and lists the validation maps that choose
+# policy-best.ckpt.
+set(_generated ${WORK}/generated)
+run(train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 40 --eval-interval 1 --eval-episodes 1 --generated
+  --set num_envs=2 --set batch_size=256 --set minibatch_size=128 --set epochs=1 --set hidden_sizes=16 --quiet
+  --steps 256 --out ${_generated})
+file(READ ${_generated}/config.json _config)
+string(JSON _maps GET "${_config}" smorphi maps)
+string(JSON _validation LENGTH "${_config}" smorphi validation_maps)
+if(NOT _maps STREQUAL "generated:13" OR _validation LESS 8)
+  message(FATAL_ERROR "config.json of a generated-map run: maps ${_maps}, ${_validation} validation maps")
 endif()
 
-# The next-step option: recorded in config.json; its policies need it at evaluation and
-# refuse a world without it.
+# The next-step option: recorded in config.json and in the policy.
 set(_hint ${WORK}/hint)
 run(train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 40 --eval-interval 1 --eval-episodes 1
   --set num_envs=2 --set batch_size=256 --set minibatch_size=128 --set epochs=1 --set hidden_sizes=16 --quiet
@@ -92,11 +110,7 @@ string(JSON _next GET "${_config}" smorphi next_step)
 if(NOT _next)
   message(FATAL_ERROR "config.json does not record the next-step option")
 endif()
-run(eval --map ${MAPS}/test/13_1.map --agents 2 --episodes 1 --seed 5 --max-steps 40 --next-step
-  --policy ${_hint}/policy.ckpt)
-execute_process(COMMAND ${SMORPHI} eval --map ${MAPS}/test/13_1.map --agents 2 --episodes 1 --seed 5
-  --policy ${_hint}/policy.ckpt RESULT_VARIABLE _rc ERROR_VARIABLE _err)
-if(_rc EQUAL 0 OR NOT _err MATCHES "trained on observations of 230 values.*the world has 225")
-  message(FATAL_ERROR "a next-step policy was run without the option (${_rc}): ${_err}")
-endif()
+# Without the flag its policy still gets the option (the file records it), so its
+# observations fit.
+run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_hint}/policy.ckpt)
 message("train, resume and eval --policy: ok")

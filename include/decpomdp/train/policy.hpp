@@ -42,7 +42,16 @@ class Policy {
   /// @return The policy.
   /// @throws std::runtime_error naming the file if it is unreadable, damaged or holds no policy.
   [[nodiscard]] static Policy load(const std::filesystem::path& file) {
-    return Policy(ppo::Actors::load(nn::Archive::read(file)));
+    const nn::Archive archive = nn::Archive::read(file);
+    Policy policy(ppo::Actors::load(archive));
+    if (archive.contains("environment")) {
+      try {
+        policy.environment_ = nlohmann::json::parse(archive.text("environment"));
+      } catch (const nlohmann::json::parse_error& e) {
+        throw std::runtime_error(file.string() + ": section 'environment': " + e.what());
+      }
+    }
+    return policy;
   }
 
   /// @brief Writes a policy file (the actors only) atomically.
@@ -50,9 +59,18 @@ class Policy {
   void save(const std::filesystem::path& file) const {
     nn::Archive archive(file.string());
     archive.put_text("meta", nlohmann::json{{"kind", "policy"}, {"library_version", std::string(version_string)}}.dump());
+    if (!environment_.is_null()) archive.put_text("environment", environment_.dump());
     actors_.save(archive);
     archive.write(file);
   }
+
+  /// @brief What the environment must be for this policy (observation options, masks,
+  /// agents, ...), as the program that trained it described it; saved with the policy.
+  /// @return The description, or null when none was recorded.
+  [[nodiscard]] const nlohmann::json& environment() const noexcept { return environment_; }
+  /// @brief Records what the environment must be for this policy.
+  /// @param description Any JSON value (null: none).
+  void set_environment(nlohmann::json description) { environment_ = std::move(description); }
 
   /// @brief The spaces it acts in.
   /// @return The spaces.
@@ -115,6 +133,7 @@ class Policy {
 
  private:
   ppo::Actors actors_;
+  nlohmann::json environment_;
   mutable ppo::ActWorkspace workspace_;
 };
 

@@ -139,8 +139,16 @@ class Trainer {
   /// @return `options().output_dir`.
   [[nodiscard]] std::filesystem::path output_dir() const { return options_.output_dir; }
   /// @brief The current policy.
-  /// @return A copy of the learner's actors as a Policy.
-  [[nodiscard]] Policy policy() const { return Policy(learner_.actors()); }
+  /// @return A copy of the learner's actors as a Policy, with the environment description.
+  [[nodiscard]] Policy policy() const {
+    Policy p(learner_.actors());
+    p.set_environment(environment_);
+    return p;
+  }
+  /// @brief Describes the environments, for every policy file the trainer writes (see
+  /// Policy::environment()).
+  /// @param description Any JSON value.
+  void describe_environment(nlohmann::json description) { environment_ = std::move(description); }
 
   /// @brief Continues a run from a checkpoint: restores the learner, the environments'
   /// positions and the counters, and trims `progress.csv` / `timing.csv` of the output
@@ -574,6 +582,7 @@ class Trainer {
   VectorEnv<Env> envs_;
   Evaluator<Env> evaluator_;
   std::vector<std::string> metric_names_;
+  nlohmann::json environment_;  // describe_environment(), saved with every policy file
   bool started_ = false;
   bool config_written_ = false;
   std::optional<std::filesystem::path> resumed_from_;

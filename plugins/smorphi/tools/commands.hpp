@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -57,26 +58,42 @@ std::vector<decpomdp::smorphi::RobotOptions> parse_fixed_shapes(const std::strin
 struct WorldFlags {
   std::size_t agents = 2;
   std::string fixed_shapes;  ///< `--fixed-shapes`: see parse_fixed_shapes()
-  bool mask = false;
-  bool next_step = false;  ///< observations hold the planned action (an extension)
+  bool mask = false;         ///< the knowledge mask
+  bool oracle_mask = false;  ///< the true-state mask (an ablation)
+  bool next_step = false;    ///< observations hold the planned action (an extension)
+  bool share_shapes = false; ///< robots share and observe each other's shapes (an extension)
   std::optional<std::size_t> dynamic;
   std::optional<int> max_steps;
   int window = 6;
 };
 
-/// The help of `--next-step`.
-inline constexpr const char* next_step_help =
-    "Each observation also holds the robot's planned action: the first action of a shortest plan, on the team's "
-    "reconstructed map, to cover a known uncovered cell (an extension of the paper's observation)";
+/// Registers the world flags (all of WorldFlags but `agents`) on a command, once for all
+/// commands.
+void add_world_flags(CLI::App& command, WorldFlags& flags);
 
 /// The world configuration these flags describe on a map of these shapes. Throws
 /// UsageError on a bad `--fixed-shapes`.
 decpomdp::smorphi::WorldConfig world_config(const WorldFlags& flags, const decpomdp::smorphi::ShapeSet& shapes);
 
+/// What a policy needs of the world, as the policy file and config.json record it: mask
+/// mode, window, next-step and shared-shapes options, robots, fixed shapes, shape names.
+nlohmann::json world_options_json(const WorldFlags& flags, const decpomdp::smorphi::ShapeSet& shapes);
+
+/// A map to evaluate on and its name in reports.
+struct NamedMap {
+  std::string name;
+  std::shared_ptr<const decpomdp::smorphi::MapData> data;
+};
+
+/// `SIZE:FIRST:COUNT`: the generator's SIZE x SIZE maps of seeds FIRST..FIRST+COUNT-1, named
+/// `generated:SIZE:SEED`. Throws UsageError (naming @p flag) on a bad spec.
+std::vector<NamedMap> generated_maps(const std::string& spec, const std::string& flag);
+
 /// The settings of one training run: `smorphi train`'s options.
 struct TrainOptions : WorldFlags {
   std::string map;  ///< one map instead of the training maps of `size`
   int size = 13;
+  bool generated = false;  ///< a fresh generated map of `size` per episode instead of the training maps
   std::string maps_dir = default_maps_dir;
   std::string algo = "mappo";
   std::string preset = "coverage";

@@ -1,14 +1,15 @@
-// smorphi compare --size N [--agents N] --algos mappo,ippo --seeds K [--steps N] [--mask]
+// smorphi compare --size N [--agents N] --algos mappo,ippo --seeds K [--steps N] [world flags] [--generated]
 //                 [--preset NAME] [--set FIELD=VALUE]... [--fixed-shapes O,I] [--threads T]
 //                 [--episodes E] [--eval-seed S] [--baselines greedy,random] [--policy last|best]
-//                 [--eval-maps test|compare] --out DIR [--runs RUNS] [--overwrite]
+//                 [--eval-maps test|validation|compare|generated:FIRST:COUNT] --out DIR [--runs RUNS] [--overwrite]
 //
 // Trains every algorithm with seeds 1..K (up to T runs at once, one thread each; a run's
 // results do not depend on its thread count), into RUNS/<algo>/seed-<s> (RUNS = DIR
 // unless given). A run folder that
 // already holds a completed run with the same settings is reused, an unfinished one is
 // resumed, so an interrupted comparison continues where it stopped. Then each run is
-// evaluated on the unseen test maps of the size (or its comparison maps; E episodes per map, random starts,
+// evaluated on the unseen test maps of the size (or its validation, comparison or freshly
+// generated maps; E episodes per map, random starts,
 // dynamic obstacles, each robot on its own observation, sampled actions); run s uses the
 // evaluation seed S + s - 1, and the baselines get the same K evaluation seeds as rows
 // with K "runs". Per row and metric (coverage, steps, return) the score of a run on a map
@@ -139,8 +140,8 @@ RunState run_state(const TrainOptions& run) {
 }
 
 // The evaluation world on a map: the runs' robots and world settings.
-sm::World eval_world(const std::shared_ptr<const sm::MapData>& map, const TrainOptions& t) {
-  return sm::make_world(map, world_config(t, map->shapes()));
+sm::World eval_world(const NamedMap& map, const TrainOptions& t) {
+  return sm::make_world(map.data, world_config(t, map.data->shapes()));
 }
 
 std::unique_ptr<sm::Controller> baseline(const std::string& name) {
@@ -150,6 +151,7 @@ std::unique_ptr<sm::Controller> baseline(const std::string& name) {
 }
 
 double metric_of(const sm::EpisodeResult& e, const std::string& metric) {
+  if (metric == "success") return e.terminated ? 100.0 : 0.0;  // % of episodes at full coverage
   if (metric == "coverage") return e.coverage;
   if (metric == "steps") return e.steps;
   return e.total_return;
@@ -235,11 +237,17 @@ void run_compare(CompareOptions o) {
   for (const std::string& b : o.baselines) static_cast<void>(baseline(b));
   const fs::path out = o.out;
   const fs::path runs_dir = o.runs.empty() ? out : fs::path(o.runs);
-  const std::vector<fs::path> test_maps = sm::shipped_maps(
-      o.train.maps_dir, o.eval_maps == "compare" ? sm::MapSet::comparison : sm::MapSet::test, o.train.size);
-  std::vector<std::shared_ptr<const sm::MapData>> test_data;  // loaded once, shared by every evaluation
-  for (const fs::path& map : test_maps) {
-    test_data.push_back(std::make_shared<const sm::MapData>(sm::load_map(map), sm::ShapeSet::smorphi()));
+  std::vector<NamedMap> test_maps;  // loaded once, shared by every evaluation
+  if (o.eval_maps.rfind("generated:", 0) == 0) {
+    test_maps = generated_maps(std::to_string(o.train.size) + ":" + o.eval_maps.substr(10), "--eval-maps");
+  } else {
+    const sm::MapSet set = o.eval_maps == "compare"      ? sm::MapSet::comparison
+                           : o.eval_maps == "validation" ? sm::MapSet::validation
+                                                          : sm::MapSet::test;
+    for (const fs::path& map : sm::shipped_maps(o.train.maps_dir, set, o.train.size)) {
+      test_maps.push_back(
+          {task_name(map), std::make_shared<const sm::MapData>(sm::load_map(map), sm::ShapeSet::smorphi())});
+    }
   }
   const std::size_t workers = std::max<std::size_t>(o.train.threads, 1);
 
@@ -309,7 +317,7 @@ void run_compare(CompareOptions o) {
     } else {
       controller = baseline(row.name);
     }
-    for (const auto& map : test_data) {
+    for (const NamedMap& map : test_maps) {
       sm::World world = eval_world(map, o.train);
       row.episodes[r].push_back(sm::evaluate(world, *controller, o.episodes, o.eval_seed + r).episodes);
     }
@@ -319,12 +327,12 @@ void run_compare(CompareOptions o) {
   }
 
   // Aggregates, marl-eval data, table.
-  const std::vector<std::string> metrics{"coverage", "steps", "return"};
+  const std::vector<std::string> metrics{"success", "coverage", "steps", "return"};
   nlohmann::ordered_json summary;
   summary["size"] = o.train.size;
   summary["agents"] = o.train.agents;
   summary["eval_maps"] = nlohmann::json::array();
-  for (const fs::path& m : test_maps) summary["eval_maps"].push_back(task_name(m));
+  for (const NamedMap& m : test_maps) summary["eval_maps"].push_back(m.name);
   summary["episodes_per_map"] = o.episodes;
   summary["eval_seeds"] = {o.eval_seed, o.eval_seed + o.seeds - 1};
   summary["policy"] = o.policy;
@@ -332,8 +340,8 @@ void run_compare(CompareOptions o) {
   summary["rows"] = nlohmann::json::array();
   nlohmann::ordered_json marl;
   std::ostringstream table;
-  table << "| | runs | coverage % (mean [95 % CI]) | IQM | steps | IQM | return | IQM | success |\n"
-        << "|---|---|---|---|---|---|---|---|---|\n";
+  table << "| | runs | success % (mean [95 % CI]) | IQM | coverage % | IQM | steps | IQM | return | IQM | success rate |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& row : rows) {
     nlohmann::ordered_json j;
     j["name"] = row.name;
@@ -375,7 +383,7 @@ void run_compare(CompareOptions o) {
         run["step_0"] = values;
         values.erase("step_count");
         run["absolute_metrics"] = values;
-        marl["smorphi"][task_name(test_maps[m])][row.name]["run_" + std::to_string(r + 1)] = run;
+        marl["smorphi"][test_maps[m].name][row.name]["run_" + std::to_string(r + 1)] = run;
       }
     }
   }
@@ -426,10 +434,7 @@ void add_compare_command(CLI::App& app) {
   c->add_option("--steps", o->train.steps, "Training budget per run in joint steps")->capture_default_str();
   c->add_option("--preset", o->train.preset, "Hyperparameters: coverage, default or paper_table2")->capture_default_str();
   c->add_option("--set", o->train.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
-  c->add_option("--fixed-shapes", o->train.fixed_shapes, "Shape per robot for fixed-morphology robots (e.g. O,I)");
-  c->add_flag("--mask", o->train.mask, "Turn the action mask on (training and evaluation)");
-  c->add_flag("--next-step", o->train.next_step, next_step_help);
-  c->add_option("--dynamic", o->train.dynamic, "Dynamic obstacles (default max(1, round(free cells / 60)))");
+  add_world_flags(*c, o->train);
   c->add_option("--eval-interval", o->train.eval_interval, "Evaluate on the training maps every this many iterations")
       ->capture_default_str();
   c->add_option("--threads", o->train.threads, "Runs trained (and evaluated) at once")->capture_default_str()->check(CLI::PositiveNumber);
@@ -440,9 +445,16 @@ void add_compare_command(CLI::App& app) {
   c->add_option("--policy", o->policy, "Which policy of each run: last or best")
       ->check(CLI::IsMember({"last", "best"}))
       ->capture_default_str();
-  c->add_option("--eval-maps", o->eval_maps, "Evaluate on the test maps or on the comparison maps")
-      ->check(CLI::IsMember({"test", "compare"}))
+  c->add_option("--eval-maps", o->eval_maps,
+                "Evaluate on the test, validation or comparison maps of the size, or on generated:FIRST:COUNT (COUNT "
+                "maps of the generator, seeds FIRST, FIRST + 1, ...)")
+      ->check([](const std::string& v) -> std::string {
+        if (v == "test" || v == "validation" || v == "compare" || v.rfind("generated:", 0) == 0) return {};
+        return "expected test, validation, compare or generated:FIRST:COUNT, got '" + v + "'";
+      })
       ->capture_default_str();
+  c->add_flag("--generated", o->train.generated,
+              "Train on a fresh generated map of the size every episode instead of the training maps");
   c->add_option("--out", o->out, "Comparison folder")->required();
   c->add_option("--runs", o->runs, "Folder of the training runs (default: --out), e.g. to evaluate them on other maps");
   c->add_flag("--overwrite", o->train.overwrite, "Train again runs whose folders hold other settings");

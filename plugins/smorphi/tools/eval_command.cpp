@@ -1,5 +1,8 @@
-// smorphi eval --map FILE --agents N (--planner random|greedy | --policy FILE) [--fixed-shapes O,I] [--dynamic K]
-//              --episodes E --seed S [--trace FILE] [--json] [--show] [...]
+// smorphi eval (--map FILE... | --generated SIZE:FIRST:COUNT) --agents N (--planner random|greedy | --policy FILE)
+//              [world flags] --episodes E --seed S [--trace FILE] [--json] [--show] [...]
+//
+// Several maps: the same episode seeds on each; the summary pools all episodes and each
+// map's own summary comes first.
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -9,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <unistd.h>
@@ -16,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <decpomdp/smorphi/evaluate.hpp>
+#include <decpomdp/smorphi/generator.hpp>
 #include <decpomdp/smorphi/learning.hpp>
 #include <decpomdp/smorphi/planners.hpp>
 #include <decpomdp/smorphi/render.hpp>
@@ -30,7 +35,8 @@ namespace {
 namespace sm = decpomdp::smorphi;
 
 struct EvalOptions : WorldFlags {
-  std::string map;
+  std::vector<std::string> maps;
+  std::string generated;  // SIZE:FIRST:COUNT
   std::string planner;
   std::string policy;
   bool sample = false;
@@ -58,6 +64,45 @@ class Observers final : public sm::EpisodeObserver {
   }
 };
 
+// The world a policy was trained in, as its file records it: world flags left out take the
+// policy's values, flags given must agree with them.
+void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, const std::string& file, WorldFlags& f) {
+  if (!trained.is_object()) return;
+  const auto agree = [&](const std::string& what, bool given, const nlohmann::json& asked, const nlohmann::json& want) {
+    if (given && asked != want) {
+      throw UsageError(file + " was trained with " + what + " " + want.dump() + ", not " + asked.dump() +
+                       " (leave the flag out to take the policy's)");
+    }
+  };
+  const auto count = [&](const char* flag) { return command.count(flag) > 0; };
+  if (trained.contains("agents")) {
+    agree("--agents", count("--agents"), f.agents, trained["agents"]);
+    f.agents = trained["agents"].get<std::size_t>();
+  }
+  if (trained.contains("mask")) {
+    const std::string mode = trained["mask"].get<std::string>();
+    agree("the mask", count("--mask") || count("--oracle-mask"),
+          sm::mask_name(f.oracle_mask ? sm::MaskMode::oracle : f.mask ? sm::MaskMode::knowledge : sm::MaskMode::none),
+          mode);
+    f.mask = mode == "knowledge";
+    f.oracle_mask = mode == "oracle";
+  }
+  if (trained.contains("window")) {
+    agree("--window", count("--window"), f.window, trained["window"]);
+    f.window = trained["window"].get<int>();
+  }
+  for (const auto& [flag, key, value] : {std::tuple{"--next-step", "next_step", &f.next_step},
+                                         std::tuple{"--share-shapes", "share_shapes", &f.share_shapes}}) {
+    if (!trained.contains(key)) continue;
+    agree(flag, count(flag), *value, trained[key]);
+    *value = trained[key].get<bool>();
+  }
+  if (trained.contains("fixed_shapes")) {
+    agree("--fixed-shapes", count("--fixed-shapes"), f.fixed_shapes, trained["fixed_shapes"]);
+    f.fixed_shapes = trained["fixed_shapes"].get<std::string>();
+  }
+}
+
 // The controller named on the command line.
 std::unique_ptr<sm::Controller> make_controller(const EvalOptions& o) {
   if (!o.policy.empty()) return std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(o.policy), !o.sample);
@@ -66,16 +111,82 @@ std::unique_ptr<sm::Controller> make_controller(const EvalOptions& o) {
   throw UsageError("--planner: unknown planner '" + o.planner + "'");
 }
 
+std::vector<NamedMap> eval_maps(const EvalOptions& o) {
+  if (!o.generated.empty()) return generated_maps(o.generated, "--generated");
+  std::vector<NamedMap> out;
+  for (const std::string& path : o.maps) {
+    auto map = std::make_shared<const sm::MapData>(sm::load_map(path), sm::ShapeSet::smorphi());
+    const sm::MapReport report = map->report();
+    if (report.uncoverable > 0) {
+      std::cerr << "smorphi: warning: " << path << ": " << report.uncoverable << " of " << report.free
+                << " free cells are not coverable (coverage counts the " << report.coverable << " coverable ones)\n";
+    }
+    out.push_back({path, std::move(map)});
+  }
+  return out;
+}
+
+nlohmann::ordered_json summary_json(const sm::EvaluationSummary& summary) {
+  nlohmann::ordered_json j;
+  nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
+  for (const auto& r : summary.episodes) {
+    nlohmann::ordered_json e;
+    e["steps"] = r.steps;
+    e["coverage"] = r.coverage;
+    e["return"] = r.total_return;
+    e["terminated"] = r.terminated;
+    episodes.push_back(std::move(e));
+  }
+  j["episodes"] = std::move(episodes);
+  j["mean_coverage"] = summary.mean_coverage;
+  j["mean_steps"] = summary.mean_steps;
+  j["success_rate"] = summary.success_rate;
+  j["mean_return"] = summary.mean_return;
+  return j;
+}
+
 void run_eval(const EvalOptions& o) {
   if (o.episodes == 0) throw UsageError("--episodes must be at least 1");
-  auto map = std::make_shared<const sm::MapData>(sm::load_map(o.map), sm::ShapeSet::smorphi());
-  const sm::MapReport report = map->report();
-  if (report.uncoverable > 0) {
-    std::cerr << "smorphi: warning: " << o.map << ": " << report.uncoverable << " of " << report.free
-              << " free cells are not coverable (coverage counts the " << report.coverable << " coverable ones)\n";
-  }
-  sm::World world = sm::make_world(map, world_config(o, map->shapes()));
+  const std::vector<NamedMap> maps = eval_maps(o);
+  if (maps.size() > 1 && (!o.trace.empty() || o.show)) throw UsageError("--trace and --show take one map");
   std::unique_ptr<sm::Controller> controller = make_controller(o);
+  if (maps.size() > 1) {
+    sm::EvaluationSummary pooled;
+    nlohmann::ordered_json per_map = nlohmann::ordered_json::array();
+    for (const NamedMap& m : maps) {
+      sm::World world = sm::make_world(m.data, world_config(o, m.data->shapes()));
+      const sm::EvaluationSummary summary = sm::evaluate(world, *controller, o.episodes, o.seed);
+      pooled.episodes.insert(pooled.episodes.end(), summary.episodes.begin(), summary.episodes.end());
+      if (o.json) {
+        nlohmann::ordered_json j;
+        j["map"] = m.name;
+        j.update(summary_json(summary));
+        per_map.push_back(std::move(j));
+      } else {
+        std::printf("map %s: coverage %.2f %%, steps %.2f, success %.3f, return %.2f\n", m.name.c_str(),
+                    summary.mean_coverage, summary.mean_steps, summary.success_rate, summary.mean_return);
+      }
+    }
+    pooled = sm::summarise(std::move(pooled.episodes));
+    if (o.json) {
+      nlohmann::ordered_json j;
+      j["agents"] = o.agents;
+      j["planner"] = controller->name();
+      j["seed"] = o.seed;
+      j["maps"] = std::move(per_map);
+      nlohmann::ordered_json all = summary_json(pooled);
+      all.erase("episodes");
+      j.update(all);
+      std::cout << j.dump() << "\n";
+      return;
+    }
+    std::printf("maps %zu\nepisodes %zu\nmean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.3f\nmean_return %.2f\n",
+                maps.size(), pooled.episodes.size(), pooled.mean_coverage, pooled.mean_steps, pooled.success_rate,
+                pooled.mean_return);
+    return;
+  }
+  const auto& map = maps.front().data;
+  sm::World world = sm::make_world(map, world_config(o, map->shapes()));
 
   const bool tty = isatty(fileno(stdout)) != 0;
   sm::TerminalView view(std::cout, std::chrono::milliseconds(o.show_delay_ms.value_or(tty ? 80 : 0)), tty);
@@ -101,24 +212,11 @@ void run_eval(const EvalOptions& o) {
 
   if (o.json) {
     nlohmann::ordered_json j;
-    j["map"] = o.map;
+    j["map"] = maps.front().name;
     j["agents"] = o.agents;
     j["planner"] = controller->name();
     j["seed"] = o.seed;
-    nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
-    for (const auto& r : summary.episodes) {
-      nlohmann::ordered_json e;
-      e["steps"] = r.steps;
-      e["coverage"] = r.coverage;
-      e["return"] = r.total_return;
-      e["terminated"] = r.terminated;
-      episodes.push_back(std::move(e));
-    }
-    j["episodes"] = std::move(episodes);
-    j["mean_coverage"] = summary.mean_coverage;
-    j["mean_steps"] = summary.mean_steps;
-    j["success_rate"] = summary.success_rate;
-    j["mean_return"] = summary.mean_return;
+    j.update(summary_json(summary));
     std::cout << j.dump() << "\n";
     return;
   }
@@ -136,18 +234,17 @@ void run_eval(const EvalOptions& o) {
 void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* c = app.add_subcommand("eval", "Run episodes with a planner and print steps, coverage and return");
-  c->add_option("--map", o->map, "The map file (MovingAI format)")->required();
-  c->add_option("--agents", o->agents, "Number of robots")->required()->check(CLI::Range(1, 64));
+  auto* map = c->add_option("--map", o->maps, "The map file (MovingAI format); several: each with the same seeds");
+  c->add_option("--generated", o->generated,
+                "Instead of --map: COUNT maps of the generator, SIZE x SIZE with seeds FIRST, FIRST + 1, ...")
+      ->excludes(map);
+  c->add_option("--agents", o->agents, "Number of robots (default: the policy's, else 2)")->check(CLI::Range(1, 64));
   c->add_option("--planner", o->planner, "Who acts: random (uniform actions) or greedy (shape-aware BFS planner)")
       ->check(CLI::IsMember({"random", "greedy"}));
   c->add_option("--policy", o->policy,
                 "A trained policy (policy.ckpt of smorphi train): each robot acts on its own observation")
       ->excludes("--planner");
   c->add_flag("--sample", o->sample, "With --policy: draw actions from the policy instead of taking the most likely");
-  c->add_option("--fixed-shapes", o->fixed_shapes,
-                "Comma-separated shape per robot for fixed-morphology robots, - for a reconfigurable one (e.g. O,I)");
-  c->add_option("--dynamic", o->dynamic, "Dynamic obstacles (default max(1, round(free cells / 60)))")
-      ->check(whole_number(false));
   c->add_option("--episodes", o->episodes, "Number of episodes")->required()->check(whole_number(true));
   c->add_option("--seed", o->seed, "Evaluation seed (episode e uses a seed derived from it)")
       ->required()
@@ -158,13 +255,12 @@ void add_eval_command(CLI::App& app) {
   auto* json = c->add_flag("--json", o->json, "Print one JSON object");
   auto* show = c->add_flag("--show", o->show, "Show each episode in the terminal, step by step");
   c->add_option("--show-delay", o->show_delay_ms, "Pause after each shown frame in ms (default 80 on a terminal, else 0)");
-  c->add_flag("--mask", o->mask, "Turn the action mask on (the random planner then picks among allowed actions)");
-  c->add_option("--window", o->window, "Observation window side")->capture_default_str()->check(CLI::Range(1, 64));
-  c->add_flag("--next-step", o->next_step, next_step_help);
-  c->add_option("--max-steps", o->max_steps, "t_s (default 1000 + 50 (N - 2))")->check(whole_number(true));
+  add_world_flags(*c, *o);
   json->excludes(show);
-  c->callback([o] {
+  c->callback([o, c] {
     if (o->planner.empty() && o->policy.empty()) throw UsageError("--planner or --policy is required");
+    if (!o->policy.empty()) adopt_policy_world(decpomdp::train::Policy::load(o->policy).environment(), *c, o->policy, *o);
+    if (o->maps.empty() && o->generated.empty()) throw UsageError("--map or --generated is required");
     run_eval(*o);
   });
 }
@@ -192,6 +288,47 @@ std::vector<sm::RobotOptions> parse_fixed_shapes(const std::string& list, std::s
   return out;
 }
 
+std::vector<NamedMap> generated_maps(const std::string& spec, const std::string& flag) {
+  const auto fail = [&] { return UsageError(flag + ": expected SIZE:FIRST:COUNT (e.g. 13:1001:20), got '" + spec + "'"); };
+  std::vector<std::uint64_t> parts;
+  std::stringstream in(spec);
+  for (std::string item; std::getline(in, item, ':');) {
+    if (item.empty() || item.size() > 18 || item.find_first_not_of("0123456789") != std::string::npos) throw fail();
+    parts.push_back(std::stoull(item));
+  }
+  if (parts.size() != 3 || parts[2] == 0 || parts[2] > 10000) throw fail();
+  if (parts[0] < 11 || parts[0] > 64) throw UsageError(flag + ": SIZE must be in 11..64, got " + std::to_string(parts[0]));
+  std::vector<NamedMap> out;
+  for (std::uint64_t k = 0; k < parts[2]; ++k) {
+    sm::GeneratorOptions g;
+    g.size = static_cast<int>(parts[0]);
+    g.seed = parts[1] + k;
+    out.push_back({"generated:" + std::to_string(g.size) + ":" + std::to_string(g.seed),
+                   std::make_shared<const sm::MapData>(sm::generate_map(g), sm::ShapeSet::smorphi())});
+  }
+  return out;
+}
+
+void add_world_flags(CLI::App& c, WorldFlags& f) {
+  c.add_option("--fixed-shapes", f.fixed_shapes,
+               "Comma-separated shape per robot for fixed-morphology robots, - for a reconfigurable one (e.g. O,I)");
+  auto* mask = c.add_flag("--mask", f.mask,
+                          "The knowledge mask: forbid the actions a robot can know fail (known obstacles, the map's edge, "
+                          "what it sees); unknown cells stay allowed");
+  c.add_flag("--oracle-mask", f.oracle_mask,
+             "Ablation: mask with the rules' check on the true state (knowledge no robot has)")
+      ->excludes(mask);
+  c.add_flag("--next-step", f.next_step,
+             "Each observation also holds the robot's planned action: the first action of a shortest plan, on what "
+             "the robot knows, to cover a known uncovered cell (an extension of the paper's observation)");
+  c.add_flag("--share-shapes", f.share_shapes,
+             "Robots share their shapes with their positions, and observe the others' (an extension)");
+  c.add_option("--dynamic", f.dynamic, "Dynamic obstacles (default max(1, round(free cells / 60)))")
+      ->check(whole_number(false));
+  c.add_option("--max-steps", f.max_steps, "t_s (default 1000 + 50 (N - 2))")->check(whole_number(true));
+  c.add_option("--window", f.window, "Observation window side")->capture_default_str()->check(CLI::Range(1, 64));
+}
+
 sm::WorldConfig world_config(const WorldFlags& flags, const sm::ShapeSet& shapes) {
   sm::WorldConfig config;
   config.robots = flags.agents;
@@ -199,9 +336,23 @@ sm::WorldConfig world_config(const WorldFlags& flags, const sm::ShapeSet& shapes
   config.dynamic_obstacles = flags.dynamic;
   config.window = flags.window;
   config.next_step = flags.next_step;
+  config.share_shapes = flags.share_shapes;
   config.max_steps = flags.max_steps;
-  config.action_mask = flags.mask;
+  config.mask = flags.oracle_mask ? sm::MaskMode::oracle : flags.mask ? sm::MaskMode::knowledge : sm::MaskMode::none;
   return config;
+}
+
+nlohmann::json world_options_json(const WorldFlags& flags, const sm::ShapeSet& shapes) {
+  nlohmann::json names = nlohmann::json::array();
+  for (const sm::Shape& s : shapes.shapes()) names.push_back(s.name);
+  return {{"agents", flags.agents},
+          {"fixed_shapes", flags.fixed_shapes},
+          {"mask", sm::mask_name(world_config(flags, shapes).mask)},
+          {"window", flags.window},
+          {"next_step", flags.next_step},
+          {"share_shapes", flags.share_shapes},
+          {"max_steps", flags.max_steps ? nlohmann::json(*flags.max_steps) : nlohmann::json("default")},
+          {"shapes", names}};
 }
 
 }  // namespace smorphi_cli

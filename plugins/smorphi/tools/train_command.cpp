@@ -4,8 +4,9 @@
 //               [--resume DIR | --overwrite]
 //
 // Trains on the training maps of a size (one world per map, repeated over the workers;
-// random starts and dynamic obstacles as the spec says) and evaluates on the same maps
-// now and then; the test maps stay unseen. Writes the trainer's files (config.json with a
+// random starts and dynamic obstacles as the spec says) or, with --generated, on a fresh
+// generated map of the size every episode, and evaluates on the validation maps of the
+// size now and then (with --map: on that map); the test maps stay unseen. Writes the trainer's files (config.json with a
 // "smorphi" section added, progress.csv, timing.csv, summary.json, checkpoints/,
 // policy.ckpt = the last policy) plus policy-best.ckpt (the best evaluation: highest
 // coverage with sampled actions, then return; a greedy policy often loops in place where a
@@ -46,7 +47,18 @@ double coverage_of(const decpomdp::ppo::EpisodeStats& s) {
 
 std::vector<fs::path> training_maps(const TrainOptions& o) {
   if (!o.map.empty()) return {fs::path(o.map)};
+  if (o.generated) return {};
   return sm::shipped_maps(o.maps_dir, sm::MapSet::training, o.size);
+}
+
+// The maps of the evaluations during training, which choose policy-best.ckpt.
+std::vector<fs::path> validation_maps(const TrainOptions& o) {
+  if (!o.map.empty()) return {fs::path(o.map)};
+  return sm::shipped_maps(o.maps_dir, sm::MapSet::validation, o.size);
+}
+
+std::shared_ptr<const sm::MapData> analysed(const fs::path& p) {
+  return std::make_shared<const sm::MapData>(sm::load_map(p), sm::ShapeSet::smorphi());
 }
 
 decpomdp::ppo::Config training_config(const TrainOptions& o) {
@@ -73,11 +85,15 @@ nlohmann::json world_section(const TrainOptions& o) {
   nlohmann::json s;
   s["maps"] = nlohmann::json::array();
   for (const fs::path& p : training_maps(o)) s["maps"].push_back(p.string());
+  if (o.generated) s["maps"] = "generated:" + std::to_string(o.size);
+  s["validation_maps"] = nlohmann::json::array();
+  for (const fs::path& p : validation_maps(o)) s["validation_maps"].push_back(p.string());
   s["agents"] = o.agents;
   s["fixed_shapes"] = o.fixed_shapes;
-  s["action_mask"] = o.mask;
+  s["mask"] = sm::mask_name(world_config(o, sm::ShapeSet::smorphi()).mask);
   s["window"] = o.window;
   s["next_step"] = o.next_step;
+  s["share_shapes"] = o.share_shapes;
   s["dynamic_obstacles"] = o.dynamic ? nlohmann::json(*o.dynamic) : nlohmann::json("default");
   s["max_steps"] = o.max_steps ? nlohmann::json(*o.max_steps) : nlohmann::json("default");
   s["preset"] = o.preset;
@@ -107,10 +123,22 @@ nlohmann::json run_description(const TrainOptions& o) {
 
 TrainResult train_team(const TrainOptions& o) {
   if (o.out.empty()) throw UsageError("--out is required");
-  const std::vector<fs::path> maps = training_maps(o);
+  std::vector<sm::World> evaluation_worlds;
+  for (const fs::path& p : validation_maps(o)) {
+    auto data = analysed(p);
+    evaluation_worlds.push_back(sm::make_world(data, world_config(o, data->shapes())));
+  }
   std::vector<sm::World> worlds;
-  for (const fs::path& p : maps) {
-    auto data = std::make_shared<const sm::MapData>(sm::load_map(p), sm::ShapeSet::smorphi());
+  if (o.generated) {
+    // The world's own map only fixes the size and the shapes: every episode draws a new one.
+    sm::GeneratorOptions generate;
+    generate.size = o.size;
+    sm::WorldConfig config = world_config(o, sm::ShapeSet::smorphi());
+    config.generate = generate;
+    worlds.push_back(sm::make_world(analysed(validation_maps(o).front()), config));
+  }
+  for (const fs::path& p : training_maps(o)) {
+    auto data = analysed(p);
     worlds.push_back(sm::make_world(data, world_config(o, data->shapes())));
   }
 
@@ -127,8 +155,9 @@ TrainResult train_team(const TrainOptions& o) {
   const fs::path dir = o.out;
   TrainResult result;
   decpomdp::with_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
-    decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs), worlds, config,
-                                                   options);
+    decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
+                                                   evaluation_worlds, config, options);
+    trainer.describe_environment(world_options_json(o, sm::ShapeSet::smorphi()));
     if (!o.resume.empty()) trainer.resume(o.resume);
     // The best evaluation so far: sampled coverage first, return to break ties.
     double best_coverage = -1.0;
@@ -199,7 +228,12 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::IsMember({13, 16, 18, 20}))
       ->capture_default_str()
       ->excludes(map);
-  c->add_option("--maps-dir", o->maps_dir, "Folder of the shipped maps (train/, test/, compare/)")->capture_default_str();
+  c->add_flag("--generated", o->generated,
+              "Train on a fresh generated map of --size every episode (seeded from the run's seed) instead of the "
+              "training maps")
+      ->excludes(map);
+  c->add_option("--maps-dir", o->maps_dir, "Folder of the shipped maps (train/, test/, validation/, compare/)")
+      ->capture_default_str();
   c->add_option("--agents", o->agents, "Number of robots")->capture_default_str()->check(CLI::Range(1, 64));
   c->add_option("--algo", o->algo, "mappo or ippo")->check(CLI::IsMember({"mappo", "ippo"}))->capture_default_str();
   c->add_option("--preset", o->preset, "Hyperparameters: coverage, default or paper_table2")->capture_default_str();
@@ -210,14 +244,9 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--threads", o->threads, "Worker threads (results do not depend on them)")->capture_default_str();
   c->add_option("--seed", o->seed, "Run seed")->capture_default_str();
-  c->add_option("--fixed-shapes", o->fixed_shapes, "Shape per robot for fixed-morphology robots, - for a reconfigurable one (e.g. O,I)");
-  c->add_flag("--mask", o->mask, "Turn the action mask on");
-  c->add_option("--dynamic", o->dynamic, "Dynamic obstacles (default max(1, round(free cells / 60)))");
-  c->add_option("--max-steps", o->max_steps, "t_s (default 1000 + 50 (N - 2))")->check(CLI::PositiveNumber);
-  c->add_option("--window", o->window, "Observation window side")->capture_default_str()->check(CLI::Range(1, 64));
-  c->add_flag("--next-step", o->next_step, next_step_help);
+  add_world_flags(*c, *o);
   c->add_option("--eval-interval", o->eval_interval, "Evaluate every this many iterations")->capture_default_str();
-  c->add_option("--eval-episodes", o->eval_episodes, "Evaluation episodes per training map")->capture_default_str();
+  c->add_option("--eval-episodes", o->eval_episodes, "Evaluation episodes per validation map")->capture_default_str();
   c->add_option("--out", o->out, "Run folder")->required();
   c->add_option("--resume", o->resume, "Continue the run of this folder (or checkpoint) with the same settings");
   c->add_flag("--overwrite", o->overwrite, "Start afresh in an output folder that already holds a run (its checkpoints are deleted)");

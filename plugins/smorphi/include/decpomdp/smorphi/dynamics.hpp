@@ -20,6 +20,8 @@
 #include "decpomdp/compose.hpp"
 #include "decpomdp/random.hpp"
 #include "decpomdp/types.hpp"
+#include "decpomdp/smorphi/generator.hpp"
+#include "decpomdp/smorphi/legality.hpp"
 #include "decpomdp/smorphi/map_data.hpp"
 #include "decpomdp/smorphi/robot.hpp"
 
@@ -36,7 +38,8 @@ inline constexpr std::uint8_t dynamic_mark = 255;
 /// Cells are row-major indices (`y * width + x`). `occupancy` holds 0 for an empty cell,
 /// `r + 1` for a module of robot `r`, and dynamic_mark for a dynamic obstacle.
 struct WorldState {
-  const MapData* map = nullptr;         ///< the static map (owned by the dynamics, shared)
+  const MapData* map = nullptr;         ///< the episode's static map (owned by the dynamics or by episode_map)
+  std::shared_ptr<const MapData> episode_map;  ///< the map drawn for this episode in generated-map mode, else empty
   std::vector<Pose> poses;              ///< one per robot
   std::vector<std::int32_t> cells;      ///< robot r's module k is on `cells[r * modules + k]`
   std::vector<std::int32_t> dynamic;    ///< one cell per dynamic obstacle
@@ -105,15 +108,63 @@ struct StartState {
 
 /// @brief Settings of the rules.
 struct DynamicsOptions {
-  std::size_t dynamic_obstacles = 0;   ///< K
+  std::size_t dynamic_obstacles = 0;   ///< K (in generated-map mode only if dynamic_per_map is false)
   int max_steps = 1000;                ///< t_s
-  bool action_mask = false;            ///< offer an action mask (else the mask is all ones)
+  bool oracle_mask = false;            ///< offer the oracle mask: the first check on the true state (an ablation)
   std::optional<StartState> start;     ///< fixed start instead of the random placement
+  /// @brief If set, every episode is on a fresh map from generate_map() (this size and kind,
+  /// the seed drawn from the episode's generator) instead of the dynamics' map.
+  std::optional<GeneratorOptions> generate;
+  bool dynamic_per_map = false;        ///< in generated-map mode: K = default_dynamic_obstacles() of each map
 };
 
-/// @brief The first check of a proposal (spec section 3): its cells must be on the map, free
-/// of static and dynamic obstacles, and a reconfiguration's workspace also free of other
-/// robots' current cells.
+/// @brief The spec's default number of dynamic obstacles.
+/// @param free_cells Free cells of the map.
+/// @return `max(1, round(free_cells / 60))`, halves rounded up.
+[[nodiscard]] inline std::size_t default_dynamic_obstacles(std::size_t free_cells) noexcept {
+  const auto k = static_cast<std::size_t>(std::lround(static_cast<double>(free_cells) / 60.0));
+  return k < 1 ? 1 : k;
+}
+
+/// @brief The true world as one robot meets it (models MapView): the view of the rules'
+/// first check (spec section 3). A placement fits where its cells are on the map, free of
+/// static and dynamic obstacles; a workspace is clear where its cells are on the map, free
+/// of static obstacles and of everything that occupies a cell but the robot itself.
+struct WorldView {
+  const WorldState* state;  ///< the world before the step
+  std::size_t robot;        ///< the robot that acts
+  /// @brief Whether a placement fits.
+  /// @param shape Shape index.
+  /// @param anchor Any cell.
+  /// @return true if it fits.
+  [[nodiscard]] bool fits(std::size_t shape, Cell anchor) const noexcept {
+    const MapData& map = *state->map;
+    if (!map.placement_legal(shape, anchor)) return false;
+    const auto base = static_cast<std::int32_t>(map.grid().index(anchor));
+    const std::int32_t* deltas = map.footprint_deltas(shape);
+    for (std::size_t k = 0; k < map.modules(); ++k) {
+      if (state->occupancy[static_cast<std::size_t>(base + deltas[k])] == dynamic_mark) return false;
+    }
+    return true;
+  }
+  /// @brief Whether a transition's workspace is clear.
+  /// @param transition Transition index.
+  /// @param anchor The robot's anchor.
+  /// @return true if clear.
+  [[nodiscard]] bool clear(std::size_t transition, Cell anchor) const noexcept {
+    const MapData& map = *state->map;
+    if (!map.workspace_free(transition, anchor)) return false;
+    const auto origin = static_cast<std::int32_t>(map.grid().index(anchor));
+    const auto own = static_cast<std::uint8_t>(robot + 1);
+    for (std::int32_t d : map.workspace_deltas(transition)) {
+      const std::uint8_t occ = state->occupancy[static_cast<std::size_t>(origin + d)];
+      if (occ != 0 && occ != own) return false;
+    }
+    return true;
+  }
+};
+
+/// @brief The first check of a proposal (spec section 3): step_allowed() in the WorldView.
 /// @param state The world before the step.
 /// @param robot The proposing robot.
 /// @param proposal Its proposal.
@@ -121,27 +172,14 @@ struct DynamicsOptions {
 /// @return true if the proposal passes.
 inline bool passes_first_check(const WorldState& state, std::size_t robot, const Proposal& proposal,
                                std::span<std::int32_t> cells) noexcept {
-  const MapData& map = *state.map;
   if (proposal.kind == Proposal::Kind::unavailable) return false;
-  const Pose& to = proposal.to;
-  if (!map.placement_legal(to.shape, to.anchor)) return false;
-  const auto base = static_cast<std::int32_t>(map.grid().index(to.anchor));
-  const std::int32_t* deltas = map.footprint_deltas(to.shape);
-  const std::size_t m = map.modules();
-  for (std::size_t k = 0; k < m; ++k) {
-    cells[k] = base + deltas[k];
-    if (state.occupancy[static_cast<std::size_t>(cells[k])] == dynamic_mark) return false;
-  }
-  if (proposal.kind == Proposal::Kind::reconfigure) {
-    const Cell from = state.poses[robot].anchor;
-    if (!map.workspace_free(proposal.transition, from)) return false;
-    const auto origin = static_cast<std::int32_t>(map.grid().index(from));
-    const auto own = static_cast<std::uint8_t>(robot + 1);
-    for (std::int32_t d : map.workspace_deltas(proposal.transition)) {
-      const std::uint8_t occ = state.occupancy[static_cast<std::size_t>(origin + d)];
-      if (occ != 0 && occ != own) return false;
-    }
-  }
+  const MapData& map = *state.map;
+  const bool reconfigures = proposal.kind == Proposal::Kind::reconfigure;
+  const Step step{reconfigures ? 4 : 0, proposal.to.shape, proposal.to.anchor, proposal.transition};
+  if (!step_allowed(WorldView{&state, robot}, state.poses[robot].anchor, step)) return false;
+  const auto base = static_cast<std::int32_t>(map.grid().index(step.anchor));
+  const std::int32_t* deltas = map.footprint_deltas(step.shape);
+  for (std::size_t k = 0; k < map.modules(); ++k) cells[k] = base + deltas[k];
   return true;
 }
 
@@ -196,12 +234,20 @@ class CoverageDynamics {
   /// @param agents The robots (their fixed shapes matter).
   /// @param rng The episode's generator.
   void reset(WorldState& state, std::span<const Robot> agents, Rng& rng) const {
-    const MapData& map = *map_;
+    std::size_t dynamic_obstacles = options_.dynamic_obstacles;
+    if (options_.generate) {
+      state.episode_map = draw_map(rng);
+      state.map = state.episode_map.get();
+      if (options_.dynamic_per_map) dynamic_obstacles = default_dynamic_obstacles(state.map->free_count());
+    } else {
+      state.episode_map.reset();
+      state.map = map_.get();
+    }
+    const MapData& map = *state.map;
     const std::size_t m = map.modules();
-    state.map = map_.get();
     state.poses.resize(robots_);
     state.cells.resize(robots_ * m);
-    state.dynamic.resize(options_.dynamic_obstacles);
+    state.dynamic.resize(dynamic_obstacles);
     state.occupancy.assign(map.cells(), 0);
     state.covered.assign(map.cells(), 0);
     state.covered_count = 0;
@@ -255,7 +301,7 @@ class CoverageDynamics {
     if (state.complete() || state.t >= state.max_steps) {
       throw std::logic_error("smorphi: step after the end of the episode (call reset first)");
     }
-    const MapData& map = *map_;
+    const MapData& map = *state.map;
     const std::size_t n = robots_;
     const std::size_t m = map.modules();
     events.robots.assign(n, RobotEvents{});
@@ -325,16 +371,18 @@ class CoverageDynamics {
   /// @return A view of the state's metrics.
   [[nodiscard]] std::span<const Metric> metrics(const WorldState& state) const noexcept { return state.metrics; }
 
-  /// @brief When the mask option is on, clears the actions that would fail the first check
-  /// now (and the ones the robot never has). If that leaves nothing, every action is allowed
-  /// again: the robot stays whatever it picks. With the option off the mask stays all ones.
+  /// @brief With the oracle mask on, clears the actions that would fail the first check now
+  /// (and the ones the robot never has). That reads the true state, which no robot knows:
+  /// it is an ablation; the knowledge mask is MapReconstruction's. If that leaves nothing,
+  /// every action is allowed again: the robot stays whatever it picks. With the option off
+  /// the mask stays all ones.
   /// @param state The world.
   /// @param agents The robots.
   /// @param robot The robot.
   /// @param mask Its flags (all 1 on entry).
   void action_mask(const WorldState& state, std::span<const Robot> agents, std::size_t robot,
                    std::span<std::uint8_t> mask) const {
-    if (!options_.action_mask) return;
+    if (!options_.oracle_mask) return;
     const Robot& agent = agents[robot];
     agent.clear_unavailable(state.poses[robot], mask);
     std::array<std::int32_t, max_modules> cells{};
@@ -349,10 +397,26 @@ class CoverageDynamics {
   }
 
  private:
+  // A fresh map for generated-map mode: seeds from the episode's generator with the top bit
+  // set, so they never meet the small seeds of the shipped and evaluation maps; a seed whose
+  // layouts all fail is replaced by the next draw.
+  std::shared_ptr<const MapData> draw_map(Rng& rng) const {
+    GeneratorOptions g = *options_.generate;
+    for (int tries = 0;; ++tries) {
+      g.seed = rng() | (std::uint64_t{1} << 63);
+      try {
+        auto map = std::make_shared<const MapData>(generate_map(g), map_->shapes());
+        if (map->coverable_count() > robots_ * map->modules()) return map;
+      } catch (const std::runtime_error&) {
+        if (tries >= 16) throw;
+      }
+    }
+  }
+
   // The spec's resolution; returns the set of accepted robots and leaves each robot's
   // proposed cells in events.proposed_cells.
   std::uint64_t resolve(const WorldState& state, std::span<const Proposal> proposals, StepEvents& events) const {
-    const MapData& map = *map_;
+    const MapData& map = *state.map;
     const std::size_t n = robots_;
     const std::size_t m = map.modules();
     const std::uint64_t everyone = n == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << n) - 1;
@@ -437,7 +501,7 @@ class CoverageDynamics {
   // robot or another obstacle means it stays; a pick off the map makes it reappear on a
   // random free cell that nothing occupies.
   void move_dynamic_obstacles(WorldState& state, Rng& rng) const {
-    const Grid& grid = map_->grid();
+    const Grid& grid = state.map->grid();
     for (std::int32_t& cell : state.dynamic) {
       const auto pick = rng.uniform_int(5);
       if (pick == 0) continue;
@@ -457,7 +521,7 @@ class CoverageDynamics {
   }
 
   void mark_vicinity(const WorldState& state, StepEvents& events) const {
-    const Grid& grid = map_->grid();
+    const Grid& grid = state.map->grid();
     for (const std::int32_t cell : state.dynamic) {
       const Cell c = grid.cell(static_cast<std::size_t>(cell));
       for (int dy = -1; dy <= 1; ++dy) {
@@ -474,7 +538,7 @@ class CoverageDynamics {
   // A uniformly random free cell that no robot and no dynamic obstacle occupies (rejection
   // sampling over the free cells; the caller guarantees one exists).
   std::int32_t random_empty_cell(const WorldState& state, Rng& rng) const {
-    const auto& free = map_->free_cells();
+    const auto& free = state.map->free_cells();
     for (;;) {
       const std::int32_t c = free[static_cast<std::size_t>(rng.uniform_int(free.size()))];
       if (state.occupancy[static_cast<std::size_t>(c)] == 0) return c;
@@ -482,7 +546,7 @@ class CoverageDynamics {
   }
 
   void stamp_robot(WorldState& state, std::size_t r, const Pose& pose) const {
-    const MapData& map = *map_;
+    const MapData& map = *state.map;
     const std::size_t m = map.modules();
     state.poses[r] = pose;
     const auto base = static_cast<std::int32_t>(map.grid().index(pose.anchor));
@@ -494,7 +558,7 @@ class CoverageDynamics {
   }
 
   bool placement_free(const WorldState& state, std::int32_t id) const noexcept {
-    const MapData& map = *map_;
+    const MapData& map = *state.map;
     const auto n = static_cast<std::int32_t>(map.cells());
     const std::int32_t* deltas = map.footprint_deltas(static_cast<std::size_t>(id / n));
     for (std::size_t k = 0; k < map.modules(); ++k) {
@@ -507,7 +571,7 @@ class CoverageDynamics {
   // then (if that keeps failing) a uniform draw among the free placements listed; when a
   // robot finds no room at all, the whole placement starts again.
   void place_robots(WorldState& state, std::span<const Robot> agents, Rng& rng) const {
-    const MapData& map = *map_;
+    const MapData& map = *state.map;
     const auto n = static_cast<std::int32_t>(map.cells());
     for (int attempt = 0; attempt < 64; ++attempt) {
       std::fill(state.occupancy.begin(), state.occupancy.end(), std::uint8_t{0});

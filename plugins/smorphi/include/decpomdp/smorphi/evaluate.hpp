@@ -56,6 +56,28 @@ struct EvaluationSummary {
   double success_rate = 0.0;            ///< share of episodes that reached full coverage (0 to 1)
 };
 
+/// @brief The means of a list of episodes.
+/// @param episodes The episodes (kept in the summary).
+/// @return The summary (all means 0 for no episode).
+[[nodiscard]] inline EvaluationSummary summarise(std::vector<EpisodeResult> episodes) {
+  EvaluationSummary summary;
+  summary.episodes = std::move(episodes);
+  for (const EpisodeResult& r : summary.episodes) {
+    summary.mean_coverage += r.coverage;
+    summary.mean_steps += r.steps;
+    summary.mean_return += r.total_return;
+    summary.success_rate += r.terminated ? 1.0 : 0.0;
+  }
+  if (!summary.episodes.empty()) {
+    const auto k = static_cast<double>(summary.episodes.size());
+    summary.mean_coverage /= k;
+    summary.mean_steps /= k;
+    summary.mean_return /= k;
+    summary.success_rate /= k;
+  }
+  return summary;
+}
+
 /// @brief The world's reset seed of an evaluation episode.
 /// @param seed The evaluation's seed.
 /// @param episode The episode's index.
@@ -132,20 +154,7 @@ EvaluationSummary evaluate(BasicWorld<Reward>& world, Controller& controller, st
     EpisodeObserver* observer = observer_for ? observer_for(e) : nullptr;
     summary.episodes.push_back(run_episode(world, controller, episode_seed(seed, e), controller_seed(seed, e), observer));
   }
-  for (const EpisodeResult& r : summary.episodes) {
-    summary.mean_coverage += r.coverage;
-    summary.mean_steps += r.steps;
-    summary.mean_return += r.total_return;
-    summary.success_rate += r.terminated ? 1.0 : 0.0;
-  }
-  if (episodes > 0) {
-    const auto k = static_cast<double>(episodes);
-    summary.mean_coverage /= k;
-    summary.mean_steps /= k;
-    summary.mean_return /= k;
-    summary.success_rate /= k;
-  }
-  return summary;
+  return summarise(std::move(summary.episodes));
 }
 
 }  // namespace decpomdp::smorphi

@@ -101,17 +101,21 @@ enum class MapSet : std::uint8_t {
   training,    ///< `train/<size>_<k>.map`, k = 1, 2, ...
   test,        ///< `test/<size>_<k>.map`: unseen during training
   comparison,  ///< `compare/<size>_<k>.map`: the fixed-morphology comparison
+  validation,  ///< `validation/<size>_<k>.map`: generated, never trained on; every choice of recipe, seed or checkpoint
 };
 
 /// @brief The shipped maps of a size, in order of their number.
-/// @param maps_dir The maps folder (holding train/, test/ and compare/).
+/// @param maps_dir The maps folder (holding train/, test/, validation/ and compare/).
 /// @param set Which maps.
 /// @param size The map side (13, 16, 18 or 20).
 /// @return The files `<dir>/<size>_1.map`, `<size>_2.map`, ... that exist.
 /// @throws std::runtime_error if there is none.
 [[nodiscard]] inline std::vector<std::filesystem::path> shipped_maps(const std::filesystem::path& maps_dir, MapSet set,
                                                                      int size) {
-  const char* sub = set == MapSet::training ? "train" : set == MapSet::test ? "test" : "compare";
+  const char* sub = set == MapSet::training     ? "train"
+                    : set == MapSet::test       ? "test"
+                    : set == MapSet::validation ? "validation"
+                                                : "compare";
   std::vector<std::filesystem::path> out;
   for (int k = 1;; ++k) {
     const std::filesystem::path p = maps_dir / sub / (std::to_string(size) + "_" + std::to_string(k) + ".map");

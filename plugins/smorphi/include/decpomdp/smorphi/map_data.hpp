@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -20,12 +21,10 @@
 #include <vector>
 
 #include "decpomdp/smorphi/grid.hpp"
+#include "decpomdp/smorphi/legality.hpp"
 #include "decpomdp/smorphi/shapes.hpp"
 
 namespace decpomdp::smorphi {
-
-/// @brief The four moves, in action order: up (y-1), down (y+1), left (x-1), right (x+1).
-inline constexpr std::array<Cell, 4> move_offsets{{{0, -1}, {0, 1}, {-1, 0}, {1, 0}}};
 
 /// @brief What the checker reports about a map (`smorphi maps check`).
 struct MapReport {
@@ -52,7 +51,7 @@ class MapData {
   /// @brief Analyses a map.
   /// @param grid The static map.
   /// @param shapes The robot's shapes and transitions (at least one shape).
-  MapData(Grid grid, ShapeSet shapes) : grid_(std::move(grid)), shapes_(std::move(shapes)) {
+  MapData(Grid grid, ShapeSet shapes) : grid_(std::move(grid)), shapes_(std::move(shapes)), serial_(next_serial()) {
     if (shapes_.size() == 0) throw std::invalid_argument("MapData: the shape set is empty");
     if (grid_.size() == 0) throw std::invalid_argument("MapData: the map is empty");
     build_tables();
@@ -63,6 +62,11 @@ class MapData {
   /// @brief The static map.
   /// @return The grid.
   [[nodiscard]] const Grid& grid() const noexcept { return grid_; }
+  /// @brief A number that tells analysed maps apart: distinct for every MapData built in the
+  /// process (copies share it), never 0. Caches keyed on it stay right when a map is freed
+  /// and another is built at the same address.
+  /// @return The serial number.
+  [[nodiscard]] std::uint64_t serial() const noexcept { return serial_; }
   /// @brief The shape set.
   /// @return The shapes and transitions.
   [[nodiscard]] const ShapeSet& shapes() const noexcept { return shapes_; }
@@ -160,6 +164,27 @@ class MapData {
   /// @return true if robots can start there.
   [[nodiscard]] bool in_start_component(std::size_t id) const noexcept { return in_start_[id] != 0; }
 
+  /// @brief The view of the static map alone (models MapView): a placement fits where all
+  /// its modules are on free cells, a workspace is clear where all its cells are.
+  struct StaticView {
+    const MapData* map;  ///< the map
+    /// @brief Whether a placement is legal on the static map.
+    /// @param shape Shape index.
+    /// @param anchor Any cell.
+    /// @return placement_legal().
+    [[nodiscard]] bool fits(std::size_t shape, Cell anchor) const noexcept { return map->placement_legal(shape, anchor); }
+    /// @brief Whether a workspace is free of static obstacles.
+    /// @param transition Transition index.
+    /// @param anchor The robot's anchor.
+    /// @return workspace_free().
+    [[nodiscard]] bool clear(std::size_t transition, Cell anchor) const noexcept {
+      return map->workspace_free(transition, anchor);
+    }
+  };
+  /// @brief The static map as a MapView (for the configuration graph of the analysis).
+  /// @return A view that refers to this map.
+  [[nodiscard]] StaticView static_view() const noexcept { return StaticView{this}; }
+
   /// @brief The checker's figures (spec section 8).
   /// @return The report.
   [[nodiscard]] MapReport report() const {
@@ -179,6 +204,11 @@ class MapData {
   }
 
  private:
+  static std::uint64_t next_serial() noexcept {
+    static std::atomic<std::uint64_t> counter{0};
+    return ++counter;
+  }
+
   void build_tables() {
     const std::size_t n = cells();
     const std::size_t shapes = shapes_.size();
@@ -217,16 +247,8 @@ class MapData {
   template <class F>
   void for_each_successor(std::size_t id, bool with_transitions, F&& f) const {
     const std::size_t n = cells();
-    const std::size_t s = id / n;
-    const Cell a = grid_.cell(id % n);
-    for (const Cell d : move_offsets) {
-      if (placement_legal(s, a + d)) f(placement(s, a + d));
-    }
-    if (!with_transitions) return;
-    for (std::size_t t : shapes_.transitions_from(s)) {
-      const Transition& tr = shapes_.transitions()[t];
-      if (workspace_free(t, a) && placement_legal(tr.to, a + tr.anchor_shift)) f(placement(tr.to, a + tr.anchor_shift));
-    }
+    for_each_step(shapes_, id / n, grid_.cell(id % n), with_transitions, static_view(),
+                  [&](const Step& step) { f(placement(step.shape, step.anchor)); });
   }
 
   // Strongly connected components (iterative Tarjan); returns the component of each
@@ -425,6 +447,7 @@ class MapData {
 
   Grid grid_;
   ShapeSet shapes_;
+  std::uint64_t serial_;
   std::vector<std::uint8_t> placement_ok_;
   std::vector<std::int32_t> footprint_delta_;
   std::vector<std::uint8_t> workspace_ok_;

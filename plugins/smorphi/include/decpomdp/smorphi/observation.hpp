@@ -9,8 +9,9 @@
 /// | 0 | 6 w² | six w × w planes, row-major from the window's top-left cell: 0 static obstacle or off the map, 1 dynamic obstacle, 2 free uncovered, 3 free covered, 4 own module, 5 other robot's module (one-hot per cell) |
 /// | 6 w² | S | own shape, one-hot |
 /// | 6 w² + S | 2 N | anchors `(x / W, y / H)`, own first, then the others in index order |
-/// | 6 w² + S + 2 N | 3 | nearest known uncovered cell: `(dx / W, dy / H, none)`; `none` = 1 (and dx = dy = 0) when no uncovered cell is known |
-/// | 6 w² + S + 2 N + 3 | A | only with the next-step option (an extension of the paper's observation): planned_action() one-hot over the robot's A actions; all zero when there is none |
+/// | 6 w² + S + 2 N | (N - 1) S | only with the shared-shapes option: the other robots' shapes, one-hot each, in index order |
+/// | `nearest` | 3 | nearest known uncovered cell: `(dx / W, dy / H, none)`; `none` = 1 (and dx = dy = 0) when no uncovered cell is known |
+/// | `nearest` + 3 | A | only with the next-step option (an extension of the paper's observation): planned_action() one-hot over the robot's A actions; all zero when there is none |
 ///
 /// Global state (`W × H` map):
 ///
@@ -19,6 +20,12 @@
 /// | 0 | 6 W H | six W × H planes, row-major: 0 unknown, 1 known static obstacle, 2 known free uncovered, 3 known free covered, 4 robot module (any robot), 5 dynamic obstacle |
 /// | 6 W H | N (2 + S) | per robot: `x / W`, `y / H`, shape one-hot |
 /// | 6 W H + N (2 + S) | 2 | coverage (covered / coverable, 0 to 1) and `t / t_s` |
+///
+/// *What a robot knows* (spec section 7) is what its observation, the knowledge mask and
+/// the plan use, and nothing else: the reconstructed map (the union of the team's windows
+/// so far), what its own window shows now (dynamic obstacles and other robots' modules), the
+/// other robots' anchors (shared every step) and, with the shared-shapes option, their
+/// shapes. Only write_state(), for a centralised critic in training, reads the true state.
 #pragma once
 
 #include <algorithm>
@@ -34,6 +41,7 @@
 
 #include "decpomdp/concepts.hpp"
 #include "decpomdp/smorphi/dynamics.hpp"
+#include "decpomdp/smorphi/legality.hpp"
 
 namespace decpomdp::smorphi {
 
@@ -43,6 +51,7 @@ struct ObservationLayout {
   std::size_t planes = 0;     ///< offset of the six window planes (0)
   std::size_t shape = 0;      ///< offset of the shape one-hot
   std::size_t positions = 0;  ///< offset of the anchors
+  std::size_t shapes = 0;     ///< offset of the other robots' shapes (equal to nearest when they are not shared)
   std::size_t nearest = 0;    ///< offset of the nearest-uncovered triple
   std::size_t next_step = 0;  ///< offset of the planned-action one-hot (equal to size when the option is off)
   std::size_t size = 0;       ///< total length
@@ -66,6 +75,15 @@ enum class WindowCell : std::uint8_t {
   other_robot = 5,  ///< a module of another robot
 };
 
+/// @brief Settings of the observation model.
+struct ObservationOptions {
+  int window = 6;                         ///< window side (at least 1)
+  bool next_step = false;                 ///< also observe planned_action() (an extension)
+  bool share_shapes = false;              ///< robots share their shapes as well as their anchors (observed; an extension)
+  bool knowledge_mask = false;            ///< offer the knowledge mask (action_mask())
+  std::vector<std::uint8_t> fixed_shape;  ///< empty, or per robot: non-zero if it never reconfigures
+};
+
 /// @brief The observation model: egocentric windows plus the team's reconstructed map;
 /// models decpomdp::ObservationModel and decpomdp::StateModel over WorldState.
 ///
@@ -73,16 +91,12 @@ enum class WindowCell : std::uint8_t {
 /// and update() after each step. One object serves one environment (it has scratch space).
 class MapReconstruction {
  public:
-  /// @brief A model for a map, with a window of side @p window.
+  /// @brief A model for a map.
   /// @param map The map it observes (a later reset on another map adapts).
-  /// @param window The window side (at least 1).
-  /// @param next_step Also observe planned_action().
-  /// @param fixed_shape Empty, or per robot: non-zero if it never reconfigures (its plans
-  /// use moves only).
-  explicit MapReconstruction(const MapData& map, int window = 6, bool next_step = false,
-                             std::vector<std::uint8_t> fixed_shape = {})
-      : window_(window), next_step_(next_step), fixed_shape_(std::move(fixed_shape)) {
-    if (window < 1) throw std::invalid_argument("MapReconstruction: the window side must be at least 1");
+  /// @param options The settings.
+  explicit MapReconstruction(const MapData& map, ObservationOptions options = {}) : options_(std::move(options)) {
+    if (options_.window < 1) throw std::invalid_argument("MapReconstruction: the window side must be at least 1");
+    window_ = options_.window;
     prepare(map);
   }
 
@@ -90,8 +104,14 @@ class MapReconstruction {
   /// @return w.
   [[nodiscard]] int window() const noexcept { return window_; }
   /// @brief Whether observations hold the planned action.
-  /// @return The constructor's @p next_step.
-  [[nodiscard]] bool next_step() const noexcept { return next_step_; }
+  /// @return The option.
+  [[nodiscard]] bool next_step() const noexcept { return options_.next_step; }
+  /// @brief Whether robots share their shapes (and observe them).
+  /// @return The option.
+  [[nodiscard]] bool share_shapes() const noexcept { return options_.share_shapes; }
+  /// @brief Whether the knowledge mask is on.
+  /// @return The option.
+  [[nodiscard]] bool knowledge_mask() const noexcept { return options_.knowledge_mask; }
 
   /// @brief The observation layout in a world.
   /// @param state The world.
@@ -102,9 +122,10 @@ class MapReconstruction {
     l.planes = 0;
     l.shape = 6 * l.window * l.window;
     l.positions = l.shape + state.map->shapes().size();
-    l.nearest = l.positions + 2 * state.robots();
+    l.shapes = l.positions + 2 * state.robots();
+    l.nearest = l.shapes + (options_.share_shapes ? (state.robots() - 1) * state.map->shapes().size() : 0);
     l.next_step = l.nearest + 3;
-    l.size = l.next_step + (next_step_ ? 4 + state.map->shapes().max_transitions_from() : 0);
+    l.size = l.next_step + (options_.next_step ? 4 + state.map->shapes().max_transitions_from() : 0);
     return l;
   }
   /// @brief The global state layout in a world.
@@ -191,25 +212,29 @@ class MapReconstruction {
   /// @param robot Robot index.
   /// @return The cell, or nothing if no such cell is reachable.
   [[nodiscard]] std::optional<Cell> nearest_uncovered(const WorldState& state, std::size_t robot) const {
-    const MapData& map = *state.map;
-    const int h = map.height();
+    // Breadth-first by whole rows of bits: the frontier and the visited set keep one padding
+    // row above and below the map (always zero), so a row's neighbours need no bounds checks.
+    const int h = state.map->height();
     const std::size_t wpr = words_;
-    const Cell a = state.poses[robot].anchor;
-    if (wpr == 1) return nearest_in_narrow_map(a, h);
-    std::fill(visited_.begin(), visited_.end(), 0);
+    const auto row = [wpr](std::uint64_t* bits, int y) { return bits + static_cast<std::size_t>(y + 1) * wpr; };
     std::uint64_t* front = front_.data();
     std::uint64_t* next = next_.data();
+    std::uint64_t* visited = visited_.data();
+    std::fill(front_.begin(), front_.end(), std::uint64_t{0});
+    std::fill(next_.begin(), next_.end(), std::uint64_t{0});
+    std::fill(visited_.begin(), visited_.end(), std::uint64_t{0});
+    const Cell a = state.poses[robot].anchor;
+    const std::uint64_t start = std::uint64_t{1} << (static_cast<unsigned>(a.x) & 63U);
+    row(front, a.y)[a.x >> 6] = start;
+    row(visited, a.y)[a.x >> 6] = start;
     int lo = a.y;
     int hi = a.y;
-    const std::size_t start = static_cast<std::size_t>(a.y) * wpr;
-    std::fill(front + start, front + start + wpr, std::uint64_t{0});
-    front[start + static_cast<std::size_t>(a.x >> 6)] = std::uint64_t{1} << (static_cast<unsigned>(a.x) & 63U);
-    std::copy(front + start, front + start + wpr, visited_.begin() + static_cast<std::ptrdiff_t>(start));
     for (;;) {
       for (int y = lo; y <= hi; ++y) {
-        const std::size_t row = static_cast<std::size_t>(y) * wpr;
+        const std::size_t map_row = static_cast<std::size_t>(y) * wpr;
+        const std::uint64_t* f = row(front, y);
         for (std::size_t k = 0; k < wpr; ++k) {
-          const std::uint64_t hit = front[row + k] & known_[row + k] & ~static_[row + k] & ~known_covered_[row + k];
+          const std::uint64_t hit = f[k] & known_[map_row + k] & ~static_[map_row + k] & ~known_covered_[map_row + k];
           if (hit != 0) return Cell{static_cast<int>(k * 64 + static_cast<std::size_t>(std::countr_zero(hit))), y};
         }
       }
@@ -218,26 +243,29 @@ class MapReconstruction {
       int first = -1;
       int last = -1;
       for (int y = nlo; y <= nhi; ++y) {
-        const std::size_t row = static_cast<std::size_t>(y) * wpr;
+        const std::size_t map_row = static_cast<std::size_t>(y) * wpr;
+        const std::uint64_t* up = row(front, y - 1);
+        const std::uint64_t* mid = row(front, y);
+        const std::uint64_t* down = row(front, y + 1);
+        std::uint64_t* fresh_row = row(next, y);
+        std::uint64_t* seen = row(visited, y);
+        bool any = false;
         for (std::size_t k = 0; k < wpr; ++k) {
-          const auto at = [&](int yy, std::size_t kk) -> std::uint64_t {
-            return (yy < lo || yy > hi) ? 0 : front[static_cast<std::size_t>(yy) * wpr + kk];
-          };
-          const std::uint64_t mid = at(y, k);
-          std::uint64_t spread = mid | (mid << 1U) | (mid >> 1U) | at(y - 1, k) | at(y + 1, k);
-          if (k > 0) spread |= at(y, k - 1) >> 63U;
-          if (k + 1 < wpr) spread |= at(y, k + 1) << 63U;
-          const std::uint64_t pass = inside_[k] & ~(known_[row + k] & static_[row + k]);
-          const std::uint64_t fresh = spread & pass & ~visited_[row + k];
-          next[row + k] = fresh;
-          visited_[row + k] |= fresh;
-          if (fresh != 0) {
-            if (first < 0) first = y;
-            last = y;
-          }
+          std::uint64_t spread = mid[k] | (mid[k] << 1U) | (mid[k] >> 1U) | up[k] | down[k];
+          if (k > 0) spread |= mid[k - 1] >> 63U;
+          if (k + 1 < wpr) spread |= mid[k + 1] << 63U;
+          const std::uint64_t fresh = spread & inside_[k] & ~(known_[map_row + k] & static_[map_row + k]) & ~seen[k];
+          fresh_row[k] = fresh;
+          seen[k] |= fresh;
+          any = any || fresh != 0;
+        }
+        if (any) {
+          if (first < 0) first = y;
+          last = y;
         }
       }
       if (first < 0) return std::nullopt;
+      for (int y = lo; y <= hi; ++y) std::fill(row(front, y), row(front, y) + wpr, std::uint64_t{0});
       std::swap(front, next);
       lo = first;
       hi = last;
@@ -245,38 +273,21 @@ class MapReconstruction {
   }
 
   /// @brief The first action of a shortest plan that brings the robot to cover a known
-  /// uncovered cell, in its own configuration space on the reconstructed map: breadth-first
-  /// over placements (shape, anchor) by the four moves and the reconfigurations. A placement
-  /// may hold no cell off the map or known to be an obstacle (unknown cells count as free,
-  /// as for nearest_uncovered()), nor a cell another robot stands on now; a reconfiguration
-  /// needs its whole workspace known and free of both. The dynamic obstacles are ignored
-  /// (they move). Of equally short plans the one whose actions have the lower indices, first
-  /// action first, wins.
-  /// @param state The world.
+  /// uncovered cell, in its own configuration space as far as it knows it: breadth-first
+  /// over placements (shape, anchor) by the four moves and the reconfigurations
+  /// (first_action() in the KnownView of planning). A placement may hold no cell off the map,
+  /// known to be an obstacle or known to hold another robot (unknown cells count as free, as
+  /// for nearest_uncovered()); a reconfiguration needs its whole workspace known and free of
+  /// both. The dynamic obstacles are ignored (they move). Of equally short plans the one
+  /// whose actions have the lower indices, first action first, wins.
+  /// @param state The world (read only through what the robot knows).
   /// @param robot Robot index.
   /// @return The action (0 up, 1 down, 2 left, 3 right, 4 + k the k-th reconfiguration of
   /// the current shape), or nothing if no known uncovered cell can be reached.
   [[nodiscard]] std::optional<int> planned_action(const WorldState& state, std::size_t robot) const {
+    gather_knowledge(state, robot);
     const MapData& map = *state.map;
     const ShapeSet& shapes = map.shapes();
-    const int w = map.width();
-    const int h = map.height();
-    const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    const auto own = static_cast<std::uint8_t>(robot + 1);
-    const auto open = [&](Cell c, bool need_known) {
-      if (c.x < 0 || c.y < 0 || c.x >= w || c.y >= h) return false;
-      const std::uint8_t occ =
-          state.occupancy[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c.x)];
-      if (occ != 0 && occ != own && occ != dynamic_mark) return false;  // another robot stands there now
-      const bool known = bit(known_, c);
-      return known ? !bit(static_, c) : !need_known;
-    };
-    const auto fits = [&](std::size_t shape, Cell anchor) {
-      for (const Cell f : shapes.shape(shape).footprint) {
-        if (!open(anchor + f, false)) return false;
-      }
-      return true;
-    };
     const auto useful = [&](std::size_t shape, Cell anchor) {
       for (const Cell f : shapes.shape(shape).footprint) {
         const Cell c = anchor + f;
@@ -284,41 +295,36 @@ class MapReconstruction {
       }
       return false;
     };
-    const bool may_reconfigure = robot >= fixed_shape_.size() || fixed_shape_[robot] == 0;
-    const auto id = [&](std::size_t shape, Cell a) {
-      return shape * n + static_cast<std::size_t>(a.y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(a.x);
-    };
-    first_action_.assign(shapes.size() * n, -1);
-    plan_queue_.clear();
-    const Pose start = state.poses[robot];
-    first_action_[id(start.shape, start.anchor)] = 0;
-    plan_queue_.push_back(start);
-    static constexpr std::array<Cell, 4> moves{Cell{0, -1}, Cell{0, 1}, Cell{-1, 0}, Cell{1, 0}};
-    for (std::size_t head = 0; head < plan_queue_.size(); ++head) {
-      const Pose u = plan_queue_[head];
-      const int inherited = first_action_[id(u.shape, u.anchor)];
-      const std::vector<std::size_t>& out = shapes.transitions_from(u.shape);
-      const std::size_t actions = 4 + (may_reconfigure ? out.size() : 0);
-      for (std::size_t a = 0; a < actions; ++a) {
-        Pose v = u;
-        if (a < 4) {
-          v.anchor = u.anchor + moves[a];
-          if (!fits(v.shape, v.anchor)) continue;
-        } else {
-          const Transition& t = shapes.transitions()[out[a - 4]];
-          const bool clear = std::all_of(t.workspace.begin(), t.workspace.end(),
-                                         [&](Cell c) { return open(u.anchor + c, true); });
-          v = {u.anchor + t.anchor_shift, t.to};
-          if (!clear || !fits(v.shape, v.anchor)) continue;
-        }
-        int& first = first_action_[id(v.shape, v.anchor)];
-        if (first >= 0) continue;
-        first = head == 0 ? static_cast<int>(a) : inherited;
-        if (useful(v.shape, v.anchor)) return first;
-        plan_queue_.push_back(v);
-      }
+    const Pose& p = state.poses[robot];
+    const int action = first_action(shapes, map.width(), map.height(), p.shape, p.anchor, may_reconfigure(robot),
+                                    KnownView{this, &map, Purpose::plan}, useful, search_);
+    if (action < 0) return std::nullopt;
+    return action;
+  }
+
+  /// @brief The knowledge mask (with the option on; else every flag stays 1): clears the
+  /// actions the robot can know fail the rules' first check, step_allowed() in the KnownView
+  /// of masking: a footprint cell off the map, known to be a static obstacle or a dynamic
+  /// obstacle in the robot's window; a workspace cell that is one of those or known to hold
+  /// another robot (a robot's window and the shared anchors, or footprints when shapes are
+  /// shared). Unknown cells are allowed: the rules judge them. A move onto another robot's
+  /// cell is allowed (that robot may leave). If nothing is left, every action is allowed.
+  /// @param state The world (read only through what the robot knows).
+  /// @param robot Robot index.
+  /// @param mask Its flags (all 1 on entry).
+  void action_mask(const WorldState& state, std::size_t robot, std::span<std::uint8_t> mask) const {
+    if (!options_.knowledge_mask) return;
+    gather_knowledge(state, robot);
+    const MapData& map = *state.map;
+    const Pose& p = state.poses[robot];
+    const KnownView view{this, &map, Purpose::mask};
+    bool any = false;
+    Step step;
+    for (std::size_t a = 0; a < mask.size(); ++a) {
+      mask[a] = allowed(map.shapes(), p.shape, p.anchor, static_cast<int>(a), may_reconfigure(robot), view, step) ? 1 : 0;
+      any = any || mask[a] != 0;
     }
-    return std::nullopt;
+    if (!any) std::fill(mask.begin(), mask.end(), std::uint8_t{1});
   }
 
   /// @brief Writes robot @p robot's observation (layout in the file's documentation).
@@ -370,6 +376,13 @@ class MapReconstruction {
     for (std::size_t r = 0; r < state.robots(); ++r) {
       if (r != robot) put(r);
     }
+    if (options_.share_shapes) {
+      const std::size_t shapes = map.shapes().size();
+      std::size_t slot = 0;
+      for (std::size_t r = 0; r < state.robots(); ++r) {
+        if (r != robot) out[l.shapes + shapes * slot++ + state.poses[r].shape] = 1.0f;
+      }
+    }
     if (const auto target = nearest_uncovered(state, robot)) {
       const Cell a = state.poses[robot].anchor;
       out[l.nearest] = static_cast<float>(target->x - a.x) * sx;
@@ -377,7 +390,7 @@ class MapReconstruction {
     } else {
       out[l.nearest + 2] = 1.0f;
     }
-    if (next_step_) {
+    if (options_.next_step) {
       if (const auto action = planned_action(state, robot)) out[l.next_step + static_cast<std::size_t>(*action)] = 1.0f;
     }
   }
@@ -429,52 +442,75 @@ class MapReconstruction {
     int height = 1;
   };
 
-  // nearest_uncovered for maps at most 64 cells wide (one word per row, every map the
-  // project ships): the same breadth-first search on rows padded with an empty row above and
-  // below, so a row's neighbours need no bounds checks. Both frontier buffers are all zero
-  // outside the rows they hold.
-  [[nodiscard]] std::optional<Cell> nearest_in_narrow_map(Cell a, int h) const {
-    const auto rows = static_cast<std::size_t>(h) + 2;
-    std::uint64_t* front = front_.data();
-    std::uint64_t* next = next_.data();
-    std::uint64_t* visited = visited_.data();
-    std::fill(front, front + rows, std::uint64_t{0});
-    std::fill(next, next + rows, std::uint64_t{0});
-    std::fill(visited, visited + rows, std::uint64_t{0});
-    const std::uint64_t* known = known_.data();
-    const std::uint64_t* covered = known_covered_.data();
-    const std::uint64_t* blocked = static_.data();
-    const std::uint64_t inside = inside_[0];
-    const std::uint64_t start = std::uint64_t{1} << static_cast<unsigned>(a.x);
-    front[a.y + 1] = start;
-    visited[a.y + 1] = start;
-    int lo = a.y;
-    int hi = a.y;
-    for (;;) {
-      for (int y = lo; y <= hi; ++y) {
-        const std::uint64_t hit = front[y + 1] & known[y] & ~blocked[y] & ~covered[y];
-        if (hit != 0) return Cell{std::countr_zero(hit), y};
+  enum class Purpose : std::uint8_t { mask, plan };
+
+  // What one robot knows of the map as a MapView. For masking, a footprint is refused only
+  // on cells known to fail (off the map, known static, a dynamic obstacle in its window);
+  // for planning, also on cells known to hold another robot, and dynamic obstacles are
+  // ignored. A workspace is refused on any of those cells and, for planning, on unknown ones.
+  struct KnownView {
+    const MapReconstruction* model;
+    const MapData* map;
+    Purpose purpose;
+    [[nodiscard]] bool fits(std::size_t shape, Cell anchor) const {
+      for (const Cell f : map->shapes().shape(shape).footprint) {
+        const Cell c = anchor + f;
+        if (!map->grid().in_bounds(c)) return false;
+        const std::size_t i = map->grid().index(c);
+        if (model->bit(model->known_, c) && model->bit(model->static_, c)) return false;
+        if (purpose == Purpose::mask ? model->seen_dynamic(i) : model->known_robot(i)) return false;
       }
-      const int nlo = std::max(lo - 1, 0);
-      const int nhi = std::min(hi + 1, h - 1);
-      int first = -1;
-      int last = -1;
-      for (int y = nlo; y <= nhi; ++y) {
-        const std::uint64_t mid = front[y + 1];
-        const std::uint64_t spread = mid | (mid << 1U) | (mid >> 1U) | front[y] | front[y + 2];
-        const std::uint64_t fresh = spread & inside & ~(known[y] & blocked[y]) & ~visited[y + 1];
-        next[y + 1] = fresh;
-        visited[y + 1] |= fresh;
-        if (fresh != 0) {
-          if (first < 0) first = y;
-          last = y;
+      return true;
+    }
+    [[nodiscard]] bool clear(std::size_t transition, Cell anchor) const {
+      for (const Cell w : map->shapes().transitions()[transition].workspace) {
+        const Cell c = anchor + w;
+        if (!map->grid().in_bounds(c)) return false;
+        const std::size_t i = map->grid().index(c);
+        if (model->bit(model->known_, c) ? model->bit(model->static_, c) : purpose == Purpose::plan) return false;
+        if (model->known_robot(i) || (purpose == Purpose::mask && model->seen_dynamic(i))) return false;
+      }
+      return true;
+    }
+  };
+
+  [[nodiscard]] bool may_reconfigure(std::size_t robot) const noexcept {
+    return robot >= options_.fixed_shape.size() || options_.fixed_shape[robot] == 0;
+  }
+  [[nodiscard]] bool known_robot(std::size_t cell) const noexcept { return robot_seen_[cell] == epoch_; }
+  [[nodiscard]] bool seen_dynamic(std::size_t cell) const noexcept { return dynamic_seen_[cell] == epoch_; }
+
+  // Marks what robot `robot` knows of the others and of the dynamic obstacles now: the
+  // modules and obstacles in its window, the others' anchors, and their footprints when
+  // shapes are shared.
+  void gather_knowledge(const WorldState& state, std::size_t robot) const {
+    const MapData& map = *state.map;
+    if (++epoch_ == 0) {  // the stamps wrapped around: forget them all
+      std::fill(robot_seen_.begin(), robot_seen_.end(), 0U);
+      std::fill(dynamic_seen_.begin(), dynamic_seen_.end(), 0U);
+      epoch_ = 1;
+    }
+    const auto own = static_cast<std::uint8_t>(robot + 1);
+    const Cell o = window_origin(state, robot);
+    for (int y = std::max(o.y, 0); y < std::min(o.y + window_, map.height()); ++y) {
+      for (int x = std::max(o.x, 0); x < std::min(o.x + window_, map.width()); ++x) {
+        const std::size_t i = map.grid().index({x, y});
+        const std::uint8_t occ = state.occupancy[i];
+        if (occ == dynamic_mark) {
+          dynamic_seen_[i] = epoch_;
+        } else if (occ != 0 && occ != own) {
+          robot_seen_[i] = epoch_;
         }
       }
-      if (first < 0) return std::nullopt;
-      for (int y = lo; y <= hi; ++y) front[y + 1] = 0;  // keep the buffer zero outside its rows
-      std::swap(front, next);
-      lo = first;
-      hi = last;
+    }
+    for (std::size_t r = 0; r < state.robots(); ++r) {
+      if (r == robot) continue;
+      const Pose& p = state.poses[r];
+      if (!options_.share_shapes) {
+        robot_seen_[map.grid().index(p.anchor)] = epoch_;
+        continue;
+      }
+      for (const Cell f : map.shapes().shape(p.shape).footprint) robot_seen_[map.grid().index(p.anchor + f)] = epoch_;
     }
   }
 
@@ -487,11 +523,8 @@ class MapReconstruction {
 
   // Sizes the bit rows for a map (once per map; a later reset on the same map reuses them).
   void prepare(const MapData& map) {
-    // The world that owns this model keeps its map alive and never changes it, so the same
-    // address with the same size is the same map.
-    if (prepared_for_ == &map && prepared_cells_ == map.cells()) return;
-    prepared_for_ = &map;
-    prepared_cells_ = map.cells();
+    if (prepared_for_ == map.serial()) return;
+    prepared_for_ = map.serial();
     const int w = map.width();
     const int h = map.height();
     words_ = (static_cast<std::size_t>(w) + 63) / 64;
@@ -499,7 +532,7 @@ class MapReconstruction {
     known_.assign(total, 0);
     known_covered_.assign(total, 0);
     static_.assign(total, 0);
-    // Two rows more than the map: the padding of nearest_in_narrow_map.
+    // Two rows more than the map: the padding of nearest_uncovered().
     visited_.assign(total + 2 * words_, 0);
     front_.assign(total + 2 * words_, 0);
     next_.assign(total + 2 * words_, 0);
@@ -513,6 +546,9 @@ class MapReconstruction {
         }
       }
     }
+    robot_seen_.assign(map.cells(), 0U);
+    dynamic_seen_.assign(map.cells(), 0U);
+    epoch_ = 0;
     boxes_.clear();
     for (const Shape& s : map.shapes().shapes()) {
       Cell lo = s.footprint.front();
@@ -525,11 +561,9 @@ class MapReconstruction {
     }
   }
 
-  int window_;
-  bool next_step_ = false;
-  std::vector<std::uint8_t> fixed_shape_;
-  const MapData* prepared_for_ = nullptr;
-  std::size_t prepared_cells_ = 0;
+  ObservationOptions options_;
+  int window_ = 6;
+  std::uint64_t prepared_for_ = 0;  // MapData::serial() of the map the tables are for
   std::size_t words_ = 0;
   std::vector<Box> boxes_;
   std::vector<std::uint64_t> known_;
@@ -539,8 +573,10 @@ class MapReconstruction {
   mutable std::vector<std::uint64_t> visited_;
   mutable std::vector<std::uint64_t> front_;
   mutable std::vector<std::uint64_t> next_;
-  mutable std::vector<int> first_action_;  // planned_action(): per placement, its plan's first action (-1: none yet)
-  mutable std::vector<Pose> plan_queue_;
+  mutable SearchScratch search_;                // planned_action()
+  mutable std::vector<std::uint32_t> robot_seen_;    // per cell: epoch_ when known to hold another robot
+  mutable std::vector<std::uint32_t> dynamic_seen_;  // per cell: epoch_ when a dynamic obstacle is in the window
+  mutable std::uint32_t epoch_ = 0;
 };
 
 static_assert(decpomdp::ObservationModel<MapReconstruction, WorldState>);

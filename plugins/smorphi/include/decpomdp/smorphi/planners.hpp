@@ -280,7 +280,6 @@ class GreedyController final : public Controller {
     const MapData& map = *s.map;
     const Robot& agent = d.robots[robot];
     const std::size_t n = map.cells();
-    const int actions = static_cast<int>(agent.action_count());
     ++search_epoch_;
     const Pose start = s.poses[robot];
     const std::size_t root = map.placement(start.shape, start.anchor);
@@ -293,25 +292,30 @@ class GreedyController final : public Controller {
       const auto u = static_cast<std::size_t>(queue_[q]);
       const Pose pose{map.grid().cell(u % n), u / n};
       const bool first_step = q == 0;
-      for (int a = 0; a < actions; ++a) {
-        const Proposal p = agent.propose(pose, a);
-        if (p.kind == Proposal::Kind::unavailable || !map.placement_legal(p.to.shape, p.to.anchor)) continue;
-        if (p.kind == Proposal::Kind::reconfigure && !map.workspace_free(p.transition, pose.anchor)) continue;
-        const std::size_t v = map.placement(p.to.shape, p.to.anchor);
-        if (seen_[v] == search_epoch_) continue;
+      Choice found;
+      // The static map's placement graph; the dynamic obstacles and the robots are judged below.
+      for_each_step(map.shapes(), pose.shape, pose.anchor, agent.reconfigurable(), map.static_view(), [&](const Step& step) {
+        if (found.action >= 0) return;
+        const Proposal p = proposal_of(step);
+        const std::size_t v = map.placement(step.shape, step.anchor);
+        if (seen_[v] == search_epoch_) return;
         if (first_step) {
           const Fit fit = classify(s, robot, p, cells);
-          if (fit != Fit::sure && !(allow_conditional && fit == Fit::conditional)) continue;
+          if (fit != Fit::sure && !(allow_conditional && fit == Fit::conditional)) return;
         } else if (!clear_beyond_first(s, robot, p, pose, care)) {
-          continue;
+          return;
         }
         seen_[v] = search_epoch_;
-        first_[v] = first_step ? static_cast<std::int8_t>(a) : first_[u];
+        first_[v] = first_step ? static_cast<std::int8_t>(step.action) : first_[u];
         parent_[v] = static_cast<std::int32_t>(u);
-        via_[v] = p.kind == Proposal::Kind::reconfigure ? static_cast<std::int32_t>(p.transition) : -1;
-        if (is_goal(s, v, goal)) return {first_[v], static_cast<std::int64_t>(v)};
+        via_[v] = step.reconfigures() ? static_cast<std::int32_t>(step.transition) : -1;
+        if (is_goal(s, v, goal)) {
+          found = {first_[v], static_cast<std::int64_t>(v)};
+          return;
+        }
         queue_.push_back(static_cast<std::int32_t>(v));
-      }
+      });
+      if (found.action >= 0) return found;
     }
     return {};
   }
@@ -505,6 +509,37 @@ class GreedyController final : public Controller {
     return false;
   }
 
+  // The static map with the dynamic obstacles and (with hold_others) every robot but the
+  // pair held fixed: the MapView of the coupled search.
+  struct HeldView {
+    const WorldState* s;
+    std::size_t r;
+    std::size_t other;
+    bool hold_others;
+    [[nodiscard]] bool fixed(std::size_t c) const noexcept {
+      const std::uint8_t occ = s->occupancy[c];
+      return occ == dynamic_mark || (hold_others && occ != 0 && occ != r + 1 && occ != other + 1);
+    }
+    [[nodiscard]] bool fits(std::size_t shape, Cell anchor) const noexcept {
+      const MapData& map = *s->map;
+      if (!map.placement_legal(shape, anchor)) return false;
+      const auto base = static_cast<std::int32_t>(map.grid().index(anchor));
+      for (std::size_t k = 0; k < map.modules(); ++k) {
+        if (fixed(static_cast<std::size_t>(base + map.footprint_deltas(shape)[k]))) return false;
+      }
+      return true;
+    }
+    [[nodiscard]] bool clear(std::size_t transition, Cell anchor) const noexcept {
+      const MapData& map = *s->map;
+      if (!map.workspace_free(transition, anchor)) return false;
+      const auto origin = static_cast<std::int32_t>(map.grid().index(anchor));
+      for (std::int32_t d : map.workspace_deltas(transition)) {
+        if (fixed(static_cast<std::size_t>(origin + d))) return false;
+      }
+      return true;
+    }
+  };
+
   // The options of robot r at placement `from`, with every cell other than the pair's
   // (robots, dynamic obstacles) held fixed.
   void options_at(const WorldState& s, const Robot& agent, std::size_t r, std::size_t other, std::size_t from,
@@ -512,10 +547,6 @@ class GreedyController final : public Controller {
     const MapData& map = *s.map;
     const std::size_t n = map.cells();
     const std::size_t m = map.modules();
-    const auto fixed = [&](std::size_t c) {
-      const std::uint8_t occ = s.occupancy[c];
-      return occ == dynamic_mark || (hold_others && occ != 0 && occ != r + 1 && occ != other + 1);
-    };
     out.clear();
     const Pose pose{map.grid().cell(from % n), from / n};
     if (may_wait) {
@@ -525,26 +556,19 @@ class GreedyController final : public Controller {
       for (std::size_t k = 0; k < m; ++k) w.cells[k] = base + map.footprint_deltas(pose.shape)[k];
       out.push_back(w);
     }
-    for (int a = 0; a < static_cast<int>(agent.action_count()); ++a) {
-      const Proposal p = agent.propose(pose, a);
-      if (p.kind == Proposal::Kind::unavailable || !map.placement_legal(p.to.shape, p.to.anchor)) continue;
+    const HeldView view{&s, r, other, hold_others};
+    for_each_step(map.shapes(), pose.shape, pose.anchor, agent.reconfigurable(), view, [&](const Step& step) {
       Option o;
-      o.action = a;
-      o.to = map.placement(p.to.shape, p.to.anchor);
+      o.action = step.action;
+      o.to = map.placement(step.shape, step.anchor);
       const auto base = static_cast<std::int32_t>(o.to % n);
-      bool ok = true;
-      for (std::size_t k = 0; k < m && ok; ++k) {
-        o.cells[k] = base + map.footprint_deltas(p.to.shape)[k];
-        ok = !fixed(static_cast<std::size_t>(o.cells[k]));
-      }
-      if (ok && p.kind == Proposal::Kind::reconfigure) {
-        ok = map.workspace_free(p.transition, pose.anchor);
-        o.workspace = &map.workspace_deltas(p.transition);
+      for (std::size_t k = 0; k < m; ++k) o.cells[k] = base + map.footprint_deltas(step.shape)[k];
+      if (step.reconfigures()) {
+        o.workspace = &map.workspace_deltas(step.transition);
         o.origin = static_cast<std::int32_t>(from % n);
-        for (std::size_t k = 0; ok && k < o.workspace->size(); ++k) ok = !fixed(static_cast<std::size_t>(o.origin + (*o.workspace)[k]));
       }
-      if (ok) out.push_back(o);
-    }
+      out.push_back(o);
+    });
   }
 
   [[nodiscard]] static bool compatible(const Option& a, const std::int32_t* a_now, const Option& b,

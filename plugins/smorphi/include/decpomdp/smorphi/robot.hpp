@@ -38,6 +38,14 @@ struct Proposal {
   std::size_t transition = 0;     ///< for reconfigure: the transition's index in the shape set
 };
 
+/// @brief The proposal of a step of the placement graph (legality.hpp).
+/// @param step The step.
+/// @return A move or a reconfiguration to the step's placement.
+[[nodiscard]] inline Proposal proposal_of(const Step& step) noexcept {
+  return {step.reconfigures() ? Proposal::Kind::reconfigure : Proposal::Kind::move, {step.anchor, step.shape},
+          step.transition};
+}
+
 /// @brief Settings of one robot.
 struct RobotOptions {
   /// @brief If set, the robot never reconfigures and keeps this shape (by name) all

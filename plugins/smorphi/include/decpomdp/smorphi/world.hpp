@@ -34,6 +34,20 @@
 
 namespace decpomdp::smorphi {
 
+/// @brief Which action mask a world offers.
+enum class MaskMode : std::uint8_t {
+  none,       ///< no mask: every action allowed (the default, as in the paper)
+  knowledge,  ///< forbids what the robot can know fails (MapReconstruction::action_mask())
+  oracle,     ///< the rules' first check on the true state: knowledge no robot has (an ablation)
+};
+
+/// @brief The name of a mask mode, as policies and run folders record it.
+/// @param mode The mode.
+/// @return "none", "knowledge" or "oracle".
+[[nodiscard]] inline const char* mask_name(MaskMode mode) noexcept {
+  return mode == MaskMode::knowledge ? "knowledge" : mode == MaskMode::oracle ? "oracle" : "none";
+}
+
 /// @brief The settings of a world. Unset optional values take the spec's defaults.
 struct WorldConfig {
   std::size_t robots = 2;                         ///< N
@@ -41,18 +55,15 @@ struct WorldConfig {
   std::optional<std::size_t> dynamic_obstacles;   ///< K; default max(1, round(free cells / 60))
   int window = 6;                                 ///< observation window side
   bool next_step = false;                         ///< observations also hold MapReconstruction::planned_action() (an extension)
+  bool share_shapes = false;                      ///< robots share their shapes too, and observe them (an extension)
   std::optional<int> max_steps;                   ///< t_s; default 1000 + 50 (N - 2)
-  bool action_mask = false;                       ///< offer an action mask (off: all ones)
+  MaskMode mask = MaskMode::none;                 ///< which action mask the world offers
   std::optional<StartState> start;                ///< fixed start instead of random placement
+  /// @brief If set, each episode runs on a fresh map from the generator (this size and kind,
+  /// seeded from the episode's seed) instead of the world's map, which then only fixes the
+  /// shape set (and must be of the same size: observation and state sizes follow it).
+  std::optional<GeneratorOptions> generate;
 };
-
-/// @brief The spec's default number of dynamic obstacles.
-/// @param free_cells Free cells of the map.
-/// @return `max(1, round(free_cells / 60))`, halves rounded up.
-[[nodiscard]] inline std::size_t default_dynamic_obstacles(std::size_t free_cells) noexcept {
-  const auto k = static_cast<std::size_t>(std::lround(static_cast<double>(free_cells) / 60.0));
-  return k < 1 ? 1 : k;
-}
 
 /// @brief The spec's default t_s.
 /// @param robots N.
@@ -102,12 +113,22 @@ template <class Reward = TableOne>
   DynamicsOptions options;
   options.dynamic_obstacles = config.dynamic_obstacles.value_or(default_dynamic_obstacles(map->free_count()));
   options.max_steps = config.max_steps.value_or(default_max_steps(config.robots));
-  options.action_mask = config.action_mask;
+  options.oracle_mask = config.mask == MaskMode::oracle;
   options.start = config.start;
+  if (config.generate) {
+    if (config.start) throw std::invalid_argument("make_world: a fixed start needs a fixed map, not generated ones");
+    if (config.generate->size != map->width() || config.generate->size != map->height()) {
+      throw std::invalid_argument("make_world: generated maps of size " + std::to_string(config.generate->size) +
+                                  " in a world built on a " + std::to_string(map->width()) + "x" +
+                                  std::to_string(map->height()) + " map");
+    }
+    options.generate = config.generate;
+    options.dynamic_per_map = !config.dynamic_obstacles;
+  }
   CoverageDynamics dynamics(map, std::move(options), config.robots);
-  std::vector<std::uint8_t> fixed_shape;
-  for (const auto& robot : robots) fixed_shape.push_back(robot.fixed_shape() ? 1 : 0);
-  MapReconstruction observation(*map, config.window, config.next_step, std::move(fixed_shape));
+  ObservationOptions seen{config.window, config.next_step, config.share_shapes, config.mask == MaskMode::knowledge, {}};
+  for (const auto& robot : robots) seen.fixed_shape.push_back(robot.fixed_shape() ? 1 : 0);
+  MapReconstruction observation(*map, std::move(seen));
   return BasicWorld<Reward>(std::move(dynamics), std::move(robots), std::move(observation), std::move(reward));
 }
 
