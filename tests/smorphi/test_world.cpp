@@ -41,12 +41,13 @@ struct Recording {
   std::vector<std::uint64_t> lengths;
 };
 
-Recording run_vector(std::size_t threads, std::uint64_t seed) {
+Recording run_vector(std::size_t threads, std::uint64_t seed, bool generated = false) {
   decpomdp::ThreadPool pool{threads};
   const auto map = shipped("train/13_1.map");
   sm::WorldConfig config;
   config.robots = 2;
   config.max_steps = 60;  // short episodes, so several end and restart
+  if (generated) config.generate = sm::GeneratorOptions{};
   std::vector<sm::World> worlds;
   for (int e = 0; e < 4; ++e) worlds.push_back(sm::make_world(map, config));
   decpomdp::VectorEnv vec{std::move(worlds), decpomdp::SeedTree{seed}, pool};
@@ -116,14 +117,46 @@ TEST_CASE("The parallel API: the same seed and actions give the same episode", "
 }
 
 TEST_CASE("VectorEnv over Smorphi worlds gives identical results for 1 and 2 threads", "[smorphi][world]") {
-  const Recording one = run_vector(1, 21);
-  const Recording two = run_vector(2, 21);
+  const bool generated = GENERATE(false, true);
+  INFO("generated maps: " << generated);
+  const Recording one = run_vector(1, 21, generated);
+  const Recording two = run_vector(2, 21, generated);
   CHECK(one.observations == two.observations);
   CHECK(one.states == two.states);
   CHECK(one.rewards == two.rewards);
   CHECK(one.returns == two.returns);
   CHECK(one.lengths == two.lengths);
   CHECK(one.returns.size() >= 8);
+}
+
+TEST_CASE("Generated-map worlds draw a fresh map every episode from its seed", "[smorphi][world]") {
+  const auto base = shipped("validation/13_1.map");
+  sm::WorldConfig config;
+  config.generate = sm::GeneratorOptions{};  // 13 x 13 maps of the training kind
+  sm::World a = sm::make_world(base, config);
+  sm::World b = sm::make_world(base, config);
+  std::vector<float> obs(a.num_agents() * a.observation_size());
+  a.reset(5, obs);
+  b.reset(5, obs);
+  const sm::Grid first = a.world().map->grid();
+  CHECK(b.world().map->grid() == first);  // the same seed, the same map
+  CHECK_FALSE(first == base->grid());
+  CHECK(sm::meets_requirements(a.world().map->report(), sm::GeneratorOptions{}));
+  CHECK(a.world().dynamic.size() == sm::default_dynamic_obstacles(a.world().map->free_count()));
+  a.reset(6, obs);
+  CHECK_FALSE(a.world().map->grid() == first);
+  // Observation and state sizes stay those of the size; the episode plays to its end.
+  CHECK(a.observation_size() == 6 * 36 + 2 + 4 + 3);
+  std::vector<float> rewards(2);
+  decpomdp::Rng rng{3};
+  std::vector<int> actions(2);
+  for (int t = 0; t < 2000 && !a.dynamics().outcome(a.world()).done(); ++t) {
+    for (int& x : actions) x = static_cast<int>(rng.uniform_int(5));
+    a.step(actions, obs, rewards);
+  }
+  CHECK(a.dynamics().outcome(a.world()).done());
+  config.generate->size = 16;
+  CHECK_THROWS_WITH(sm::make_world(base, config), Catch::Contains("generated maps of size 16"));
 }
 
 TEST_CASE("A Table I term can be dropped or re-weighted by type", "[smorphi][world][rewards]") {

@@ -96,13 +96,12 @@ class MapReconstruction {
   /// @param options The settings.
   explicit MapReconstruction(const MapData& map, ObservationOptions options = {}) : options_(std::move(options)) {
     if (options_.window < 1) throw std::invalid_argument("MapReconstruction: the window side must be at least 1");
-    window_ = options_.window;
     prepare(map);
   }
 
   /// @brief The window side.
   /// @return w.
-  [[nodiscard]] int window() const noexcept { return window_; }
+  [[nodiscard]] int window() const noexcept { return options_.window; }
   /// @brief Whether observations hold the planned action.
   /// @return The option.
   [[nodiscard]] bool next_step() const noexcept { return options_.next_step; }
@@ -118,7 +117,7 @@ class MapReconstruction {
   /// @return The offsets.
   [[nodiscard]] ObservationLayout observation_layout(const WorldState& state) const noexcept {
     ObservationLayout l;
-    l.window = static_cast<std::size_t>(window_);
+    l.window = static_cast<std::size_t>(options_.window);
     l.planes = 0;
     l.shape = 6 * l.window * l.window;
     l.positions = l.shape + state.map->shapes().size();
@@ -168,9 +167,9 @@ class MapReconstruction {
     for (std::size_t r = 0; r < state.robots(); ++r) {
       const Cell o = window_origin(state, r);
       const int x0 = std::max(o.x, 0);
-      const int x1 = std::min(o.x + window_, w);
+      const int x1 = std::min(o.x + options_.window, w);
       const int y0 = std::max(o.y, 0);
-      const int y1 = std::min(o.y + window_, h);
+      const int y1 = std::min(o.y + options_.window, h);
       for (int y = y0; y < y1; ++y) {
         std::uint64_t* known = known_.data() + static_cast<std::size_t>(y) * words_;
         std::uint64_t* kc = known_covered_.data() + static_cast<std::size_t>(y) * words_;
@@ -193,7 +192,7 @@ class MapReconstruction {
   [[nodiscard]] Cell window_origin(const WorldState& state, std::size_t robot) const noexcept {
     const Pose& p = state.poses[robot];
     const Box& b = boxes_[p.shape];
-    return {p.anchor.x + b.min.x - floor_half(window_ - b.width), p.anchor.y + b.min.y - floor_half(window_ - b.height)};
+    return {p.anchor.x + b.min.x - floor_half(options_.window - b.width), p.anchor.y + b.min.y - floor_half(options_.window - b.height)};
   }
 
   /// @brief Whether a cell is on the reconstructed map.
@@ -341,9 +340,9 @@ class MapReconstruction {
     const std::size_t plane = l.window * l.window;
     const auto own = static_cast<std::uint8_t>(robot + 1);
     std::size_t p = 0;
-    for (int wy = 0; wy < window_; ++wy) {
+    for (int wy = 0; wy < options_.window; ++wy) {
       const int y = o.y + wy;
-      for (int wx = 0; wx < window_; ++wx, ++p) {
+      for (int wx = 0; wx < options_.window; ++wx, ++p) {
         const int x = o.x + wx;
         WindowCell kind = WindowCell::obstacle;
         if (x >= 0 && y >= 0 && x < w && y < h) {
@@ -492,8 +491,8 @@ class MapReconstruction {
     }
     const auto own = static_cast<std::uint8_t>(robot + 1);
     const Cell o = window_origin(state, robot);
-    for (int y = std::max(o.y, 0); y < std::min(o.y + window_, map.height()); ++y) {
-      for (int x = std::max(o.x, 0); x < std::min(o.x + window_, map.width()); ++x) {
+    for (int y = std::max(o.y, 0); y < std::min(o.y + options_.window, map.height()); ++y) {
+      for (int x = std::max(o.x, 0); x < std::min(o.x + options_.window, map.width()); ++x) {
         const std::size_t i = map.grid().index({x, y});
         const std::uint8_t occ = state.occupancy[i];
         if (occ == dynamic_mark) {
@@ -562,7 +561,6 @@ class MapReconstruction {
   }
 
   ObservationOptions options_;
-  int window_ = 6;
   std::uint64_t prepared_for_ = 0;  // MapData::serial() of the map the tables are for
   std::size_t words_ = 0;
   std::vector<Box> boxes_;

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The generalisation study of docs/results.md: for each size, both recipes trained on a fresh
+# generated map every episode (knowledge mask; *best* adds the next-step plan and shared
+# shapes), SEEDS seeds each, then every run and the greedy planner evaluated on the test
+# maps, the validation maps and 20 freshly generated maps no run has seen (seeds 1001 to
+# 1020), 20 episodes per map, through `smorphi compare` (which reuses finished runs, so an
+# interrupted study continues where it stopped).
+#
+#   scripts/generalisation.sh [RUNS_DIR] [SIZE...]     (default runs/generalisation, 13 16 18 20)
+#
+# Environment: SEEDS (default 2), THREADS (runs trained at once, default 2). Expects
+# build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-runs/generalisation}
+shift || true
+sizes=("$@")
+if ((${#sizes[@]} == 0)); then sizes=(13 16 18 20); fi
+seeds=${SEEDS:-2}
+threads=${THREADS:-2}
+smorphi=build/release/plugins/smorphi/smorphi
+
+study() {  # recipe size, then the recipe's flags
+  local name=$1$2 size=$2 agents steps
+  shift 2
+  case $size in
+    13) agents=2 steps=3000000 ;;
+    16) agents=3 steps=2000000 ;;
+    18) agents=4 steps=1500000 ;;
+    20) agents=5 steps=1000000 ;;
+    *) echo "generalisation: no recipe for size $size" >&2; exit 1 ;;
+  esac
+  for maps in test validation generated:1001:20; do
+    "$smorphi" compare --size "$size" --agents "$agents" --algos mappo --seeds "$seeds" --steps "$steps" --generated \
+      "$@" --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" --runs "$runs/$name" \
+      --out "$runs/$name/eval-${maps%%:*}" > "$runs/$name-eval-${maps%%:*}.txt"
+  done
+  echo "generalisation: $name done"
+}
+
+mkdir -p "$runs"
+for size in "${sizes[@]}"; do
+  study best "$size" --mask --next-step --share-shapes
+  study paper "$size" --mask
+done
