@@ -105,6 +105,11 @@ TEST_CASE("The knowledge mask forbids what the robot knows fails", "[smorphi][kn
   w.world().action_mask(mask);
   // up and left leave the map, right meets the wall, the workspace holds it too.
   CHECK(mask == std::vector<std::uint8_t>{0, 1, 0, 0, 0});
+  // A fixed-shape robot never may reconfigure.
+  o.robot_options = {sm::RobotOptions{"O"}};
+  Scenario fixed(open_map(10, 10), {{{4, 4}, shape_o}}, {}, o);
+  fixed.world().action_mask(mask);
+  CHECK(mask == std::vector<std::uint8_t>{1, 1, 1, 1, 0});
 }
 
 TEST_CASE("Other robots' shapes count only when they are shared", "[smorphi][knowledge]") {

@@ -1,6 +1,7 @@
 # cmake -DSMORPHI=<program> -DMAPS=<maps dir> -DWORK=<dir> -P train_then_eval.cmake
 # Trains for two tiny iterations, resumes to four, checks the run folder, then evaluates
 # the best and the last policy with the decentralised actors on an unseen test map.
+cmake_policy(SET CMP0007 NEW)  # keep the empty list elements of the tables below
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(_run ${WORK}/run)

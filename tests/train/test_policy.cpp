@@ -3,6 +3,7 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "common.hpp"
 
@@ -41,6 +42,12 @@ TEST_CASE("A policy loads from policy.ckpt and from a checkpoint and acts like t
   const fs::path copy = dir / "copy.ckpt";
   from_policy.save(copy);
   CHECK(train::Policy::load(copy).actors().net(0).parameters == live.actors().net(0).parameters);
+  CHECK(train::Policy::load(copy).environment().is_null());
+  // The environment description travels with the file.
+  train::Policy described = from_policy;
+  described.set_environment({{"agents", 2}, {"mask", "knowledge"}});
+  described.save(copy);
+  CHECK(train::Policy::load(copy).environment() == nlohmann::json{{"agents", 2}, {"mask", "knowledge"}});
   fs::remove_all(dir);
 }
 

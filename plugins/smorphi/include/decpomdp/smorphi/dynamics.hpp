@@ -402,15 +402,18 @@ class CoverageDynamics {
   // layouts all fail is replaced by the next draw.
   std::shared_ptr<const MapData> draw_map(Rng& rng) const {
     GeneratorOptions g = *options_.generate;
-    for (int tries = 0;; ++tries) {
+    constexpr int seeds = 16;
+    for (int tries = 0; tries < seeds; ++tries) {
       g.seed = rng() | (std::uint64_t{1} << 63);
       try {
         auto map = std::make_shared<const MapData>(generate_map(g), map_->shapes());
         if (map->coverable_count() > robots_ * map->modules()) return map;
       } catch (const std::runtime_error&) {
-        if (tries >= 16) throw;
+        // no layout qualified for this seed: draw another
       }
     }
+    throw std::runtime_error("smorphi: no generated " + std::to_string(g.size) + "x" + std::to_string(g.size) +
+                             " map for " + std::to_string(robots_) + " robots in " + std::to_string(seeds) + " seeds");
   }
 
   // The spec's resolution; returns the set of accepted robots and leaves each robot's
