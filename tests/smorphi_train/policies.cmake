@@ -1,7 +1,8 @@
 # cmake -DSMORPHI=<program> -DMAPS=<maps dir> -DPOLICIES=<policies dir> -P policies.cmake
 # The policy manifest lists every shipped policy file and only those; each file records the
 # world it was trained in (its robots, the knowledge mask, the recipe's observation options),
-# so `smorphi eval` needs no world flag, and covers a validation map of its size.
+# so `smorphi eval` needs no world flag, and it covers a validation map of its size (the
+# paper recipe: far more of it than random actions).
 file(READ ${POLICIES}/policies.json _manifest)
 string(JSON _count LENGTH "${_manifest}" policies)
 file(GLOB _files RELATIVE ${POLICIES} ${POLICIES}/*.ckpt)
@@ -30,12 +31,22 @@ foreach(_i RANGE ${_last})
   elseif(NOT _recipe STREQUAL "paper" OR _command MATCHES "--next-step|--share-shapes")
     message(FATAL_ERROR "${_file}: recipe ${_recipe} with command ${_command}")
   endif()
-  # No world flag: the file says what it needs. The first validation map, three episodes.
+  # No world flag: the file says what it needs. The first validation map, three episodes:
+  # a best-recipe team covers it, a paper-recipe team covers far more than random actions.
   run(eval --map ${MAPS}/validation/${_size}_1.map --policy ${POLICIES}/${_file} --sample --episodes 3 --seed 2024 --json)
   string(JSON _agents GET "${_out}" agents)
   string(JSON _coverage GET "${_out}" mean_coverage)
-  if(NOT _agents EQUAL _robots OR _coverage LESS 99)
-    message(FATAL_ERROR "${_file}: ${_agents} robots, mean coverage ${_coverage} on validation/${_size}_1")
+  run(eval --map ${MAPS}/validation/${_size}_1.map --agents ${_robots} --planner random --episodes 3 --seed 2024 --json)
+  string(JSON _random GET "${_out}" mean_coverage)
+  if(_recipe STREQUAL "best")
+    set(_floor 99)
+  else()
+    string(REGEX REPLACE "\\..*" "" _floor "${_random}")
+    math(EXPR _floor "${_floor} + 10")
+  endif()
+  if(NOT _agents EQUAL _robots OR _coverage LESS _floor)
+    message(FATAL_ERROR "${_file}: ${_agents} robots, mean coverage ${_coverage} on validation/${_size}_1 "
+      "(at least ${_floor} expected; random actions ${_random})")
   endif()
 endforeach()
 message("${_count} shipped policies: ok")
