@@ -1,14 +1,14 @@
-// smorphi train [--map FILE | --size 13|16|18|20] [--agents N] [--algo mappo|ippo]
+// smorphi train [--map FILE | --size 13|16|18|20 [--generated]] [--agents N] [--algo mappo|ippo]
 //               [--preset NAME] [--set FIELD=VALUE]... [--steps N] [--threads T] [--seed S]
-//               [--fixed-shapes O,I] [--mask] [--dynamic K] [--max-steps T] [--time-limit S] --out DIR
-//               [--resume DIR | --overwrite]
+//               [world flags] [--time-limit S] --out DIR [--resume DIR | --overwrite]
 //
 // Trains on the training maps of a size (one world per map, repeated over the workers;
 // random starts and dynamic obstacles as the spec says) or, with --generated, on a fresh
 // generated map of the size every episode, and evaluates on the validation maps of the
-// size now and then (with --map: on that map); the test maps stay unseen. Writes the trainer's files (config.json with a
-// "smorphi" section added, progress.csv, timing.csv, summary.json, checkpoints/,
-// policy.ckpt = the last policy) plus policy-best.ckpt (the best evaluation: highest
+// size now and then (with --map: on that map); the test maps stay unseen. Writes the
+// trainer's files (config.json with a "smorphi" section added, progress.csv, timing.csv,
+// summary.json, checkpoints/, policy.ckpt = the last policy, which records the world
+// options) plus policy-best.ckpt (the best evaluation: highest
 // coverage with sampled actions, then return; a greedy policy often loops in place where a
 // sampled one moves on) and curves.svg (mean training return and episode length
 // against timesteps).
