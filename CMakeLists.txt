@@ -21,7 +21,6 @@ option(DECPOMDP_BUILD_EXAMPLES "Build the examples (run as tests)" ${_top_level}
 option(DECPOMDP_BUILD_TOOLS "Build the command-line programs (smorphi, dpomdp)" ${_top_level})
 option(DECPOMDP_BUILD_DOCS "Add the Doxygen 'docs' target" ${_top_level})
 option(DECPOMDP_BUILD_BENCHMARKS "Build the benchmarks" ${_top_level})
-option(DECPOMDP_MPI "Build MPI data-parallel training where Open MPI is found" ${_top_level})
 option(DECPOMDP_HEADER_CHECK "Compile every public header on its own (a test target)" ${_top_level})
 option(DECPOMDP_NATIVE "Compile this project's programs for the build machine's CPU (-march=native; results then differ between machines)" OFF)
 # Results (trained policies, documented figures) depend on the instructions Eigen is built
