@@ -89,6 +89,26 @@ TEST_CASE("LayerNorm on the inputs backward matches finite differences", "[nn][g
   check_gradients({.inputs = 6, .hidden = {}, .outputs = 3, .activation = nn::Activation::identity, .input_norm = true},
                   4);
   check_gradients({.inputs = 6, .hidden = {5}, .outputs = 2, .activation = nn::Activation::tanh, .input_norm = true}, 5);
+  // Wider than the norm's 16 summing lanes, with a tail: 16 + 5.
+  check_gradients({.inputs = 21, .hidden = {4}, .outputs = 2, .activation = nn::Activation::tanh, .input_norm = true},
+                  6);
+}
+
+TEST_CASE("LayerNorm gives a column the same bits wherever it sits in a batch", "[nn]") {
+  decpomdp::Rng rng{9};
+  const nn::MlpSpec spec{.inputs = 37, .hidden = {8}, .outputs = 3, .input_norm = true};
+  const auto net = nn::make_mlp<float>(spec, rng);
+  nn::Matrix<float> x(37, 6);
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    for (Eigen::Index i = 0; i < x.rows(); ++i) x(i, j) = static_cast<float>(3.0 * rng.normal() + 1.0);
+  }
+  nn::MlpWorkspace<float> ws(spec, 6);
+  nn::forward(net, x, ws);
+  const nn::Matrix<float> batch_norm = ws.norm_out.leftCols(6);
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    nn::forward(net, x.col(j), ws);
+    CHECK(ws.norm_out.col(0) == batch_norm.col(j));  // exact: each column is summed in one fixed order
+  }
 }
 
 TEST_CASE("Backward accumulates into the gradient it is given", "[nn][gradient]") {

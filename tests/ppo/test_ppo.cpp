@@ -161,3 +161,31 @@ TEST_CASE("A VectorEnv that does not match the config is rejected", "[ppo]") {
   three.reset();
   CHECK_THROWS_WITH(algo.iterate(three, pool, {}), Catch::Contains("config.num_envs = 4"));
 }
+
+TEST_CASE("During the actor warm-up only the critic learns", "[ppo]") {
+  ppo::Config c = small();
+  c.actor_warmup = 2;
+  tasks::Goals env;
+  MAPPO algo(env, c, 3);
+  const MAPPO before = algo;
+  ppo::Callbacks none;
+  algo.train(env, Budget{512}, none);  // two iterations
+  CHECK(algo.actors().net(0).parameters == before.actors().net(0).parameters);
+  CHECK(algo.critic(0).parameters != before.critic(0).parameters);
+  algo.train(env, Budget{768}, none);  // the third
+  CHECK(algo.actors().net(0).parameters != before.actors().net(0).parameters);
+}
+
+TEST_CASE("set_actors takes another learner's policy of the same shape only", "[ppo]") {
+  tasks::Goals env;
+  MAPPO a(env, small(), 1);
+  const MAPPO b(env, small(), 2);
+  REQUIRE(a.actors().net(0).parameters != b.actors().net(0).parameters);
+  a.set_actors(b.actors());
+  CHECK(a.actors().net(0).parameters == b.actors().net(0).parameters);
+  CHECK(a.critic(0).parameters != b.critic(0).parameters);  // the critic is its own
+  ppo::Config narrow = small();
+  narrow.hidden_sizes = {8};
+  const MAPPO c(env, narrow, 1);
+  CHECK_THROWS_AS(a.set_actors(c.actors()), std::invalid_argument);
+}

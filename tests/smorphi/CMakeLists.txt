@@ -8,6 +8,11 @@ if(NOT DECPOMDP_SANITIZE)
     SOURCES test_greedy_slow.cpp
     LIBS decpomdp::smorphi
     LABELS slow)
+  # DAgger from the planner trains networks: Eigen-heavy, so it runs in the release build
+  # with the other learning suites.
+  decpomdp_add_tests(smorphi_learning_tests
+    SOURCES test_imitation.cpp
+    LIBS decpomdp::smorphi)
 endif()
 
 if(NOT TARGET smorphi)

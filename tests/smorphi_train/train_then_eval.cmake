@@ -1,6 +1,7 @@
 # cmake -DSMORPHI=<program> -DMAPS=<maps dir> -DWORK=<dir> -P train_then_eval.cmake
 # Trains for two tiny iterations, resumes to four, checks the run folder, then evaluates
-# the best and the last policy with the decentralised actors on an unseen test map.
+# the best and the last policy with the decentralised actors on an unseen test map; then
+# the generated-map, next-step and imitation options.
 cmake_policy(SET CMP0007 NEW)  # keep the empty list elements of the tables below
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
@@ -114,4 +115,24 @@ endif()
 # Without the flag its policy still gets the option (the file records it), so its
 # observations fit.
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_hint}/policy.ckpt)
-message("train, resume and eval --policy: ok")
+# Imitation of the greedy planner before PPO: a row per DAgger round in imitation.csv, the
+# rounds in config.json, and with no PPO budget the imitated policy is the one written.
+set(_imitated ${WORK}/imitated)
+run(train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 60 --eval-interval 1 --eval-episodes 1 --generated
+  --mask --set hidden_sizes=16 --quiet --imitate 2 --imitate-episodes 2 --imitate-epochs 2 --steps 0
+  --out ${_imitated})
+file(STRINGS ${_imitated}/imitation.csv _rows)
+list(LENGTH _rows _row_count)
+list(GET _rows 0 _header)
+list(GET _rows 2 _round1)
+if(NOT _row_count EQUAL 3 OR NOT _header STREQUAL "round,teacher_share,samples,unlearnable,success_rate,mean_steps,loss,accuracy"
+   OR NOT _round1 MATCHES "^1,0.5,[1-9][0-9]*,")
+  message(FATAL_ERROR "imitation.csv: ${_rows}")
+endif()
+file(READ ${_imitated}/config.json _config)
+string(JSON _rounds GET "${_config}" smorphi imitation rounds)
+if(NOT _rounds EQUAL 2 OR NOT EXISTS ${_imitated}/policy-best.ckpt)
+  message(FATAL_ERROR "config.json records ${_rounds} imitation rounds, or policy-best.ckpt is missing")
+endif()
+run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_imitated}/policy.ckpt)
+message("train, resume, imitate and eval --policy: ok")

@@ -249,56 +249,82 @@ inline constexpr double layer_norm_epsilon = 1e-5;
 
 namespace detail {
 
-// Plain loops: each column's statistics are summed in one fixed order, whatever the
-// column's alignment, so a sample gives the same bits wherever it sits in a batch.
+// Sums run in 16 lanes, lane k over the elements k, k + 16, ... from the column's start;
+// then the lanes are added pairwise and the tail in order. That vectorises (two independent
+// AVX accumulators for floats), and a column still gives the same bits wherever it sits in a
+// batch, whatever its alignment.
+inline constexpr Eigen::Index lane_count = 16;
 template <class Scalar>
-void layer_norm_forward(const Eigen::Ref<const Matrix<Scalar>>& x, const Eigen::Map<const Vector<Scalar>>& gain,
-                        const Eigen::Map<const Vector<Scalar>>& bias, MlpWorkspace<Scalar>& ws) {
+using Lanes = Eigen::Array<Scalar, lane_count, 1>;
+
+template <class Scalar>
+Scalar add_lanes(Lanes<Scalar> acc) {
+  for (Eigen::Index half = lane_count / 2; half > 0; half /= 2) acc.head(half) += acc.segment(half, half);
+  return acc[0];
+}
+
+template <class Scalar>
+Scalar lane_sum(const Scalar* a, Eigen::Index d) {
+  using L = Lanes<Scalar>;
+  L acc = L::Zero();
+  Eigen::Index i = 0;
+  for (; i + lane_count <= d; i += lane_count) acc += Eigen::Map<const L>(a + i);
+  Scalar sum = add_lanes(acc);
+  for (; i < d; ++i) sum += a[i];
+  return sum;
+}
+
+template <class Scalar>
+Scalar lane_dot(const Scalar* a, const Scalar* b, Eigen::Index d) {
+  using L = Lanes<Scalar>;
+  L acc = L::Zero();
+  Eigen::Index i = 0;
+  for (; i + lane_count <= d; i += lane_count) acc += Eigen::Map<const L>(a + i) * Eigen::Map<const L>(b + i);
+  Scalar sum = add_lanes(acc);
+  for (; i < d; ++i) sum += a[i] * b[i];
+  return sum;
+}
+
+template <class Scalar>
+using ColumnArray = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>>;
+template <class Scalar>
+using ConstColumnArray = Eigen::Map<const Eigen::Array<Scalar, Eigen::Dynamic, 1>>;
+
+template <class Scalar>
+void layer_norm_forward(const Eigen::Ref<const Matrix<Scalar>>& x, const Scalar* gain_data, const Scalar* bias_data,
+                        MlpWorkspace<Scalar>& ws) {
   const Eigen::Index d = x.rows();
+  const ConstColumnArray<Scalar> gain(gain_data, d), bias(bias_data, d);
   for (Eigen::Index j = 0; j < x.cols(); ++j) {
-    const Scalar* in = x.col(j).data();
-    Scalar mean = 0;
-    for (Eigen::Index i = 0; i < d; ++i) mean += in[i];
-    mean /= static_cast<Scalar>(d);
-    Scalar var = 0;
-    for (Eigen::Index i = 0; i < d; ++i) var += (in[i] - mean) * (in[i] - mean);
-    var /= static_cast<Scalar>(d);
+    const ConstColumnArray<Scalar> in(x.col(j).data(), d);
+    ColumnArray<Scalar> hat(ws.norm_hat.col(j).data(), d);
+    const Scalar mean = lane_sum(in.data(), d) / static_cast<Scalar>(d);
+    hat = in - mean;  // centred first: the variance of the centred values loses no precision
+    const Scalar var = lane_dot(hat.data(), hat.data(), d) / static_cast<Scalar>(d);
     const Scalar rstd = Scalar(1) / std::sqrt(var + static_cast<Scalar>(layer_norm_epsilon));
     ws.norm_rstd[j] = rstd;
-    Scalar* hat = ws.norm_hat.col(j).data();
-    Scalar* out = ws.norm_out.col(j).data();
-    for (Eigen::Index i = 0; i < d; ++i) {
-      hat[i] = (in[i] - mean) * rstd;
-      out[i] = gain[i] * hat[i] + bias[i];
-    }
+    hat *= rstd;
+    ColumnArray<Scalar>(ws.norm_out.col(j).data(), d) = gain * hat + bias;
   }
 }
 
+// Overwrites ws.norm_delta with dL/d(hat) on the way.
 template <class Scalar>
 void layer_norm_backward(const Mlp<Scalar>& net, MlpWorkspace<Scalar>& ws, Vector<Scalar>& grad,
                          Matrix<Scalar>* input_gradient) {
   const Eigen::Index d = static_cast<Eigen::Index>(net.spec.inputs);
-  const Scalar* gain = net.parameters.data() + net.layout.norm_gain;
-  Scalar* dgain = grad.data() + net.layout.norm_gain;
-  Scalar* dbias = grad.data() + net.layout.norm_bias;
+  const ConstColumnArray<Scalar> gain(net.parameters.data() + net.layout.norm_gain, d);
+  ColumnArray<Scalar> dgain(grad.data() + net.layout.norm_gain, d), dbias(grad.data() + net.layout.norm_bias, d);
   for (Eigen::Index j = 0; j < ws.batch; ++j) {
-    const Scalar* dy = ws.norm_delta.col(j).data();
-    const Scalar* hat = ws.norm_hat.col(j).data();
-    Scalar mean_dhat = 0;
-    Scalar mean_dhat_hat = 0;
-    for (Eigen::Index i = 0; i < d; ++i) {
-      dgain[i] += dy[i] * hat[i];
-      dbias[i] += dy[i];
-      const Scalar dhat = dy[i] * gain[i];
-      mean_dhat += dhat;
-      mean_dhat_hat += dhat * hat[i];
-    }
+    ColumnArray<Scalar> dy(ws.norm_delta.col(j).data(), d);
+    const ConstColumnArray<Scalar> hat(ws.norm_hat.col(j).data(), d);
+    dgain += dy * hat;
+    dbias += dy;
     if (input_gradient == nullptr) continue;
-    mean_dhat /= static_cast<Scalar>(d);
-    mean_dhat_hat /= static_cast<Scalar>(d);
-    const Scalar rstd = ws.norm_rstd[j];
-    Scalar* dx = input_gradient->col(j).data();
-    for (Eigen::Index i = 0; i < d; ++i) dx[i] = rstd * (dy[i] * gain[i] - mean_dhat - hat[i] * mean_dhat_hat);
+    dy *= gain;  // now dL/d(hat)
+    const Scalar mean_dhat = lane_sum(dy.data(), d) / static_cast<Scalar>(d);
+    const Scalar mean_dhat_hat = lane_dot(dy.data(), hat.data(), d) / static_cast<Scalar>(d);
+    ColumnArray<Scalar>(input_gradient->col(j).data(), d) = ws.norm_rstd[j] * (dy - mean_dhat - hat * mean_dhat_hat);
   }
 }
 
@@ -330,11 +356,8 @@ Columns<Scalar> forward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen
     activate(l == last ? Activation::identity : net.spec.activation, out);
   };
   if (net.spec.input_norm) {
-    const Eigen::Map<const Vector<Scalar>> gain{net.parameters.data() + net.layout.norm_gain,
-                                                static_cast<Eigen::Index>(net.spec.inputs)};
-    const Eigen::Map<const Vector<Scalar>> bias{net.parameters.data() + net.layout.norm_bias,
-                                                static_cast<Eigen::Index>(net.spec.inputs)};
-    detail::layer_norm_forward<Scalar>(input, gain, bias, ws);
+    detail::layer_norm_forward<Scalar>(input, net.parameters.data() + net.layout.norm_gain,
+                                       net.parameters.data() + net.layout.norm_bias, ws);
     layer(0, ws.norm_out.leftCols(n));
   } else {
     layer(0, input);

@@ -49,9 +49,10 @@ struct Config {
   bool agent_id = false;                ///< shared actor (and local critic) also see a one-hot agent id
   bool critic_observation = false;      ///< a centralised critic also sees the agent's own observation
   double policy_gain = 0.01;            ///< orthogonal-init gain of the policy's output layer
+  std::size_t actor_warmup = 0;         ///< first iterations in which only the critic learns (for a policy that starts trained)
 
   /// @brief One help line per field, in field order (the CLI's `--help` and the docs).
-  static constexpr std::array<reflect::Help, 25> help{{
+  static constexpr std::array<reflect::Help, 26> help{{
       {"num_envs", "training environments stepped together (workers)"},
       {"batch_size", "joint environment steps per iteration over all environments (rounded up to a multiple of num_envs)"},
       {"minibatch_size", "agent samples per gradient step"},
@@ -77,6 +78,7 @@ struct Config {
       {"agent_id", "the shared actor (and a local critic) also see a one-hot agent id"},
       {"critic_observation", "a centralised critic also sees the agent's own observation"},
       {"policy_gain", "orthogonal-initialisation gain of the policy's output layer"},
+      {"actor_warmup", "first iterations in which only the critic learns, the actor held (for a policy that starts trained, e.g. by imitation)"},
   }};
 };
 
@@ -87,7 +89,7 @@ BOOST_HANA_ADAPT_STRUCT(decpomdp::ppo::Config, num_envs, batch_size, minibatch_s
                         critic_learning_rate, adam_epsilon, gamma, gae_lambda, clip, value_clip, value_coef,
                         entropy_coef, max_grad_norm, huber_delta, target_kl, normalize_advantages,
                         value_normalization, hidden_sizes, activation, input_norm, share_parameters, agent_id,
-                        critic_observation, policy_gain);
+                        critic_observation, policy_gain, actor_warmup);
 /// @endcond
 
 namespace decpomdp::ppo {

@@ -126,6 +126,18 @@ class PPO {
   /// @brief The actors (the deployable policy).
   /// @return A const reference.
   [[nodiscard]] const Actors& actors() const noexcept { return actors_; }
+  /// @brief Replaces the actors' parameters, for example with a policy learned by imitation
+  /// before reinforcement learning starts (the actor optimiser starts afresh).
+  /// @param actors Actors of the same spaces, sharing and network shapes.
+  /// @throws std::invalid_argument if they differ in any of these.
+  void set_actors(const Actors& actors) {
+    bool same = actors.spaces() == spaces_ && actors.groups() == actors_.groups() &&
+                actors.agent_id() == actors_.agent_id();
+    for (std::size_t g = 0; same && g < actors_.groups(); ++g) same = actors.net(g).spec == actors_.net(g).spec;
+    if (!same) throw std::invalid_argument("PPO::set_actors: the actors differ in spaces, sharing or network shape");
+    actors_ = actors;
+    for (std::size_t g = 0; g < actors_.groups(); ++g) actor_adam_[g] = nn::AdamState<float>(actor_adam_[g].first_moment.size());
+  }
   /// @brief One critic network.
   /// @param group Its index.
   /// @return A const reference.
@@ -638,7 +650,10 @@ class PPO {
           }
           sum_actor_norm += nn::clip_by_global_norm(actor_total_, config_.max_grad_norm);
           sum_critic_norm += nn::clip_by_global_norm(critic_total_, config_.max_grad_norm);
-          nn::adam_step(actor_opt, actor_adam_[g], actors_.net(g).parameters, actor_total_);
+          // During the warm-up the critic learns the values of the initial policy first.
+          if (iteration_ >= config_.actor_warmup) {
+            nn::adam_step(actor_opt, actor_adam_[g], actors_.net(g).parameters, actor_total_);
+          }
           nn::adam_step(critic_opt, critic_adam_[g], critics_[g].parameters, critic_total_);
           sum_policy += policy;
           sum_value += value;

@@ -149,6 +149,23 @@ class Trainer {
   /// Policy::environment()).
   /// @param description Any JSON value.
   void describe_environment(nlohmann::json description) { environment_ = std::move(description); }
+  /// @brief Makes the output folder ready for a fresh run: refuses one that holds a run
+  /// (unless `overwrite`) and removes the old run's files. run() does this itself; call it
+  /// first when work before run() writes into the folder. Does nothing without an output
+  /// folder, after resume() or a second time.
+  /// @throws std::runtime_error if the folder holds a run and `overwrite` is not set.
+  void prepare_output() {
+    if (writes() && !started_) prepare_fresh_output();
+  }
+  /// @brief Starts training from these actors instead of freshly initialised ones (for
+  /// example a policy learned by imitation). Checkpoints hold them from the first on, so a
+  /// resumed run needs no second call.
+  /// @param actors Actors of the learner's spaces and network shapes.
+  /// @throws std::logic_error after run() or resume(); std::invalid_argument if they do not fit.
+  void start_from(const ppo::Actors& actors) {
+    if (started_) throw std::logic_error("Trainer::start_from: the run has already started");
+    learner_.set_actors(actors);
+  }
 
   /// @brief Continues a run from a checkpoint: restores the learner, the environments'
   /// positions and the counters, and trims `progress.csv` / `timing.csv` of the output
@@ -196,7 +213,7 @@ class Trainer {
     const auto session_start = std::chrono::steady_clock::now();
     const double elapsed_before = elapsed_seconds_;
     if (!started_) {
-      if (writes()) prepare_fresh_output();
+      prepare_output();
       envs_.reset();
       started_ = true;
     }
@@ -332,6 +349,8 @@ class Trainer {
   }
 
   void prepare_fresh_output() {
+    if (output_prepared_) return;
+    output_prepared_ = true;
     const std::filesystem::path dir = out();
     std::filesystem::create_directories(dir);
     const bool holds_run = std::filesystem::exists(dir / "progress.csv") || !list_checkpoints(dir).empty();
@@ -584,6 +603,7 @@ class Trainer {
   std::vector<std::string> metric_names_;
   nlohmann::json environment_;  // describe_environment(), saved with every policy file
   bool started_ = false;
+  bool output_prepared_ = false;
   bool config_written_ = false;
   std::optional<std::filesystem::path> resumed_from_;
   CsvLog progress_log_;

@@ -104,11 +104,18 @@ struct TrainOptions : WorldFlags {
   std::uint64_t seed = 1;
   std::uint64_t eval_interval = 10;
   std::uint64_t eval_episodes = 2;
+  std::size_t imitate = 0;            ///< DAgger rounds from the greedy planner before PPO (0: none)
+  std::size_t imitate_episodes = 32;  ///< episodes per DAgger round
+  std::size_t imitate_epochs = 10;    ///< behaviour-cloning epochs after each round
   std::string out;
   std::string resume;  ///< run folder or checkpoint to continue
   bool overwrite = false;
   bool quiet = false;
 };
+
+/// Registers --imitate, --imitate-episodes and --imitate-epochs (DAgger from the greedy
+/// planner before PPO), shared by `train` and `compare`.
+void add_imitation_flags(CLI::App& command, TrainOptions& options);
 
 /// How a training run ended.
 struct TrainResult {

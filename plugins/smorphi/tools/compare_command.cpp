@@ -1,5 +1,5 @@
 // smorphi compare --size N [--agents N] --algos mappo,ippo --seeds K [--steps N] [world flags] [--generated]
-//                 [--preset NAME] [--set FIELD=VALUE]... [--fixed-shapes O,I] [--threads T]
+//                 [--preset NAME] [--set FIELD=VALUE]... [--fixed-shapes O,I] [--imitate ROUNDS ...] [--threads T]
 //                 [--episodes E] [--eval-seed S] [--baselines greedy,random] [--policy last|best]
 //                 [--eval-maps test|validation|compare|generated:FIRST:COUNT] --out DIR [--runs RUNS] [--overwrite]
 //
@@ -435,6 +435,7 @@ void add_compare_command(CLI::App& app) {
   c->add_option("--preset", o->train.preset, "Hyperparameters: coverage, default or paper_table2")->capture_default_str();
   c->add_option("--set", o->train.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
   add_world_flags(*c, o->train);
+  add_imitation_flags(*c, o->train);
   c->add_option("--eval-interval", o->train.eval_interval, "Evaluate on the training maps every this many iterations")
       ->capture_default_str();
   c->add_option("--threads", o->train.threads, "Runs trained (and evaluated) at once")->capture_default_str()->check(CLI::PositiveNumber);

@@ -1,11 +1,15 @@
 // smorphi train [--map FILE | --size 13|16|18|20 [--generated]] [--agents N] [--algo mappo|ippo]
 //               [--preset NAME] [--set FIELD=VALUE]... [--steps N] [--threads T] [--seed S]
-//               [world flags] [--time-limit S] --out DIR [--resume DIR | --overwrite]
+//               [world flags] [--imitate ROUNDS [--imitate-episodes E] [--imitate-epochs K]]
+//               [--time-limit S] --out DIR [--resume DIR | --overwrite]
 //
 // Trains on the training maps of a size (one world per map, repeated over the workers;
 // random starts and dynamic obstacles as the spec says) or, with --generated, on a fresh
 // generated map of the size every episode, and evaluates on the validation maps of the
-// size now and then (with --map: on that map); the test maps stay unseen. Writes the
+// size now and then (with --map: on that map); the test maps stay unseen. With --imitate,
+// DAgger rounds from the greedy planner first teach the actors (imitation.csv: a row per
+// round) and PPO starts from them (--set actor_warmup=K holds the actor while the critic
+// learns its values for K iterations). Writes the
 // trainer's files (config.json with a "smorphi" section added, progress.csv, timing.csv,
 // summary.json, checkpoints/, policy.ckpt = the last policy, which records the world
 // options) plus policy-best.ckpt (the best evaluation: highest
@@ -26,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include <decpomdp/mappo.hpp>
+#include <decpomdp/smorphi/imitation.hpp>
 #include <decpomdp/smorphi/learning.hpp>
 #include <decpomdp/smorphi/world.hpp>
 #include <decpomdp/train/curves.hpp>
@@ -98,8 +103,44 @@ nlohmann::json world_section(const TrainOptions& o) {
   s["max_steps"] = o.max_steps ? nlohmann::json(*o.max_steps) : nlohmann::json("default");
   s["preset"] = o.preset;
   s["steps"] = o.steps;
+  if (o.imitate > 0) {
+    s["imitation"] = {{"teacher", "greedy"},
+                      {"rounds", o.imitate},
+                      {"episodes", o.imitate_episodes},
+                      {"epochs", o.imitate_epochs}};
+  }
   s["time_limit"] = o.time_limit;
   return s;
+}
+
+// DAgger from the greedy planner on the training worlds, then PPO starts from the student;
+// imitation.csv gets a row per round.
+template <class Trainer>
+void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds, Trainer& trainer) {
+  decpomdp::ppo::Actors student = trainer.learner().actors();
+  sm::DaggerOptions dagger;
+  dagger.rounds = o.imitate;
+  dagger.episodes = o.imitate_episodes;
+  dagger.fit.epochs = o.imitate_epochs;
+  decpomdp::ThreadPool pool(o.threads);
+  trainer.prepare_output();
+  std::ofstream csv(fs::path(o.out) / "imitation.csv");
+  csv << "round,teacher_share,samples,unlearnable,success_rate,mean_steps,loss,accuracy\n";
+  sm::dagger(worlds, student, dagger, decpomdp::SeedTree{o.seed}.child("imitation").seed(), pool,
+             [&](const sm::DaggerReport& r) {
+               char line[256];
+               std::snprintf(line, sizeof line, "%zu,%g,%zu,%zu,%g,%g,%.6f,%.6f\n", r.round, r.teacher_share,
+                             r.samples, r.unlearnable, r.success_rate, r.mean_steps, r.fit.loss, r.fit.accuracy);
+               csv << line;
+               if (!o.quiet) {
+                 std::printf("imitation round %zu: teacher share %g, %zu samples, episodes %.0f %% full in %.1f steps, "
+                             "loss %.4f, accuracy %.3f\n",
+                             r.round, r.teacher_share, r.samples, 100.0 * r.success_rate, r.mean_steps, r.fit.loss,
+                             r.fit.accuracy);
+                 std::fflush(stdout);
+               }
+             });
+  trainer.start_from(student);
 }
 
 nlohmann::json read_json(const fs::path& path) {
@@ -158,19 +199,26 @@ TrainResult train_team(const TrainOptions& o) {
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
                                                    evaluation_worlds, config, options);
     trainer.describe_environment(world_options_json(o, sm::ShapeSet::smorphi()));
-    if (!o.resume.empty()) trainer.resume(o.resume);
     // The best evaluation so far: sampled coverage first, return to break ties.
     double best_coverage = -1.0;
     double best_return = 0.0;
-    decpomdp::train::TrainerCallbacks callbacks;
-    callbacks.on_iteration = [&](const decpomdp::ppo::IterationReport&, const decpomdp::train::EvaluationResult* e) {
-      if (e == nullptr) return;
-      const double c = coverage_of(e->sampled);
-      if (c > best_coverage || (c == best_coverage && e->sampled.mean_return > best_return)) {
+    auto consider = [&](const decpomdp::train::EvaluationResult& e) {
+      const double c = coverage_of(e.sampled);
+      if (c > best_coverage || (c == best_coverage && e.sampled.mean_return > best_return)) {
         best_coverage = c;
-        best_return = e->sampled.mean_return;
+        best_return = e.sampled.mean_return;
         trainer.policy().save(dir / "policy-best.ckpt");
       }
+    };
+    if (!o.resume.empty()) {
+      trainer.resume(o.resume);
+    } else if (o.imitate > 0) {
+      imitate_greedy(o, worlds, trainer);
+      if (!evaluation_worlds.empty()) consider(trainer.evaluate());  // the imitated policy is a candidate too
+    }
+    decpomdp::train::TrainerCallbacks callbacks;
+    callbacks.on_iteration = [&](const decpomdp::ppo::IterationReport&, const decpomdp::train::EvaluationResult* e) {
+      if (e != nullptr) consider(*e);
     };
     // With a time limit, train in slices of ten iterations and stop after the first slice
     // that ends past the limit (the run is then reproducible only up to where it stopped).
@@ -220,6 +268,18 @@ TrainResult train_team(const TrainOptions& o) {
   return result;
 }
 
+void add_imitation_flags(CLI::App& c, TrainOptions& o) {
+  c.add_option("--imitate", o.imitate,
+               "DAgger rounds from the greedy planner (which sees the whole world) before PPO; 0: none")
+      ->capture_default_str();
+  c.add_option("--imitate-episodes", o.imitate_episodes, "Episodes per DAgger round")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  c.add_option("--imitate-epochs", o.imitate_epochs, "Behaviour-cloning epochs after each DAgger round")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
 void add_train_command(CLI::App& app) {
   auto o = std::make_shared<TrainOptions>();
   CLI::App* c = app.add_subcommand("train", "Train a team with MAPPO or IPPO on the training maps of a size");
@@ -247,6 +307,7 @@ void add_train_command(CLI::App& app) {
   add_world_flags(*c, *o);
   c->add_option("--eval-interval", o->eval_interval, "Evaluate every this many iterations")->capture_default_str();
   c->add_option("--eval-episodes", o->eval_episodes, "Evaluation episodes per validation map")->capture_default_str();
+  add_imitation_flags(*c, *o);
   c->add_option("--out", o->out, "Run folder")->required();
   c->add_option("--resume", o->resume, "Continue the run of this folder (or checkpoint) with the same settings");
   c->add_flag("--overwrite", o->overwrite, "Start afresh in an output folder that already holds a run (its checkpoints are deleted)");

@@ -1,0 +1,181 @@
+/// @file imitation.hpp
+/// @brief The greedy planner as a privileged teacher of the learned teams: DAgger rounds in
+/// the Smorphi world. The planner sees the whole world; each robot's student policy sees
+/// only its own observation and mask, and learns the planner's action for it there.
+///
+/// Round k plays episodes in which, at every step, the teacher acts with probability
+/// `0.5^k` and the student (sampled) otherwise, and records every robot's observation,
+/// mask and the teacher's action for it; the student is then fitted (train::Imitation) to
+/// all rounds' records so far. Round 0 is behaviour cloning of the teacher's own episodes;
+/// the later rounds label the states the student itself reaches (Ross et al., 2011).
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "decpomdp/ppo/actors.hpp"
+#include "decpomdp/random.hpp"
+#include "decpomdp/smorphi/evaluate.hpp"
+#include "decpomdp/smorphi/planners.hpp"
+#include "decpomdp/thread_pool.hpp"
+#include "decpomdp/train/imitation.hpp"
+
+namespace decpomdp::smorphi {
+
+/// @brief A Controller that lets the teacher or the student act and records the teacher's
+/// action for every robot.
+class DemonstrationRecorder final : public Controller {
+ public:
+  /// @brief A recorder.
+  /// @param teacher Chooses the labels (and acts when the draw says so).
+  /// @param student The student's actors, or null for the teacher alone.
+  /// @param teacher_share Chance per step that the teacher's joint action is taken.
+  /// @param sink Receives the samples.
+  DemonstrationRecorder(Controller& teacher, const ppo::Actors* student, double teacher_share,
+                        train::Demonstrations& sink)
+      : teacher_(teacher), student_(student), teacher_share_(teacher_share), sink_(sink) {}
+
+  /// @brief The name.
+  /// @return "dagger".
+  [[nodiscard]] std::string name() const override { return "dagger"; }
+  /// @brief Resets the teacher and the draws.
+  /// @param seed The episode's controller seed.
+  void reset(std::uint64_t seed) override {
+    teacher_.reset(seed);
+    rng_.reseed(SeedTree{seed}.child(1).seed());
+  }
+  /// @brief Records the teacher's actions, then acts.
+  /// @param decision The step's inputs.
+  /// @param actions Receives the joint action.
+  void act(const Decision& decision, std::span<int> actions) override {
+    labels_.resize(actions.size());
+    teacher_.act(decision, labels_);
+    for (std::size_t r = 0; r < actions.size(); ++r) {
+      // The planner sometimes waits with a move it knows fails; where the robot's own mask
+      // forbids that move too, there is nothing for the student to learn.
+      if (decision.allowed(r)[static_cast<std::size_t>(labels_[r])] != 0) {
+        sink_.add(r, decision.observation(r), decision.allowed(r), labels_[r]);
+      } else {
+        ++unlearnable_;
+      }
+    }
+    if (student_ == nullptr || rng_.uniform01() < teacher_share_) {
+      std::copy(labels_.begin(), labels_.end(), actions.begin());
+    } else {
+      student_->act(decision.observations, decision.mask, actions, rng_, /*greedy=*/false, workspace_);
+    }
+  }
+  /// @brief Teacher actions the robot's own mask forbade (not recorded).
+  /// @return The count.
+  [[nodiscard]] std::size_t unlearnable() const noexcept { return unlearnable_; }
+
+ private:
+  Controller& teacher_;
+  const ppo::Actors* student_;
+  double teacher_share_;
+  train::Demonstrations& sink_;
+  std::vector<int> labels_;
+  Rng rng_{0};
+  ppo::ActWorkspace workspace_;
+  std::size_t unlearnable_ = 0;
+};
+
+/// @brief What one round of demonstrations gave.
+struct DemonstrationRound {
+  train::Demonstrations demonstrations;  ///< the samples, episode by episode
+  EvaluationSummary episodes;            ///< the episodes played (teacher and student mixed)
+  std::size_t unlearnable = 0;           ///< teacher actions the robots' masks forbade
+};
+
+/// @brief Plays @p episodes episodes with a DemonstrationRecorder over the greedy planner,
+/// on copies of @p worlds (episode e on world `e % worlds.size()`, seeds
+/// episode_seed(seed, e) and controller_seed(seed, e)), spread over the pool's threads;
+/// the result does not depend on their number.
+/// @tparam Reward The worlds' reward spec.
+/// @param worlds The worlds (of one size; a generating world draws a map per episode).
+/// @param teacher The planner's settings.
+/// @param student The student, or null for the teacher alone.
+/// @param teacher_share Chance per step that the teacher's joint action is taken.
+/// @param episodes How many episodes.
+/// @param seed The round's seed.
+/// @param pool The threads.
+/// @param spaces The student's spaces (the samples' layout).
+/// @return The samples and the episodes.
+template <class Reward>
+DemonstrationRound demonstrate(const std::vector<BasicWorld<Reward>>& worlds, const GreedyOptions& teacher,
+                               const ppo::Actors* student, double teacher_share, std::size_t episodes,
+                               std::uint64_t seed, ThreadPool& pool, const ppo::Spaces& spaces) {
+  std::vector<train::Demonstrations> samples(episodes, train::Demonstrations(spaces));
+  std::vector<EpisodeResult> results(episodes);
+  std::vector<std::size_t> unlearnable(episodes, 0);
+  pool.parallel_for(episodes, [&](std::size_t e) {
+    BasicWorld<Reward> world = worlds[e % worlds.size()];
+    GreedyController planner(teacher);
+    DemonstrationRecorder recorder(planner, student, teacher_share, samples[e]);
+    results[e] = run_episode(world, recorder, episode_seed(seed, e), controller_seed(seed, e));
+    unlearnable[e] = recorder.unlearnable();
+  });
+  DemonstrationRound round{train::Demonstrations(spaces), summarise(std::move(results)), 0};
+  for (std::size_t e = 0; e < episodes; ++e) {
+    round.demonstrations.append(samples[e]);
+    round.unlearnable += unlearnable[e];
+  }
+  return round;
+}
+
+/// @brief Settings of a DAgger run.
+struct DaggerOptions {
+  std::size_t rounds = 4;                ///< rounds (round k: the teacher acts with chance 0.5^k)
+  std::size_t episodes = 32;             ///< episodes per round
+  train::ImitationConfig fit;            ///< behaviour cloning after each round
+  GreedyOptions teacher;                 ///< the planner's settings
+};
+
+/// @brief One round's report.
+struct DaggerReport {
+  std::size_t round = 0;          ///< 0, 1, ...
+  double teacher_share = 1.0;     ///< chance per step that the teacher acted
+  std::size_t samples = 0;        ///< samples fitted so far (all rounds)
+  std::size_t unlearnable = 0;    ///< this round's teacher actions the masks forbade
+  double success_rate = 0.0;      ///< this round's episodes at full coverage (0 to 1)
+  double mean_steps = 0.0;        ///< their mean length
+  train::ImitationReport fit;     ///< the fit after the round
+};
+
+/// @brief Trains @p student by DAgger from the greedy planner.
+/// @tparam Reward The worlds' reward spec.
+/// @param worlds The worlds the episodes are played in.
+/// @param student The actors (updated).
+/// @param options The settings.
+/// @param seed The run's seed (rounds and fits draw from its children).
+/// @param pool The threads for the episodes.
+/// @param on_round Called after every round (may be empty).
+template <class Reward>
+void dagger(const std::vector<BasicWorld<Reward>>& worlds, ppo::Actors& student, const DaggerOptions& options,
+            std::uint64_t seed, ThreadPool& pool, const std::function<void(const DaggerReport&)>& on_round = {}) {
+  const SeedTree root{seed};
+  train::Imitation imitation(student);
+  train::Demonstrations all(student.spaces());
+  Rng fit_rng = root.child(0).rng();
+  for (std::size_t k = 0; k < options.rounds; ++k) {
+    DaggerReport report;
+    report.round = k;
+    report.teacher_share = std::ldexp(1.0, -static_cast<int>(k));
+    DemonstrationRound round = demonstrate(worlds, options.teacher, k == 0 ? nullptr : &student,
+                                           report.teacher_share, options.episodes, root.child(k + 1).seed(), pool,
+                                           student.spaces());
+    all.append(round.demonstrations);
+    report.samples = all.size();
+    report.unlearnable = round.unlearnable;
+    report.success_rate = round.episodes.success_rate;
+    report.mean_steps = round.episodes.mean_steps;
+    report.fit = imitation.fit(student, all, options.fit, fit_rng);
+    if (on_round) on_round(report);
+  }
+}
+
+}  // namespace decpomdp::smorphi

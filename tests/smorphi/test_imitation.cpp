@@ -1,0 +1,112 @@
+// DAgger from the greedy planner: what the recorder labels, that the result does not depend
+// on the threads, and that the student learns to cover.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include <decpomdp/ppo/spaces.hpp>
+#include <decpomdp/smorphi/imitation.hpp>
+#include <decpomdp/smorphi/learning.hpp>
+#include <decpomdp/smorphi/world.hpp>
+
+namespace sm = decpomdp::smorphi;
+namespace ppo = decpomdp::ppo;
+
+namespace {
+
+std::vector<sm::World> worlds(int max_steps = 400) {
+  const auto maps = std::filesystem::path(DECPOMDP_SOURCE_DIR) / "plugins/smorphi/maps";
+  sm::WorldConfig config;
+  config.robots = 2;
+  config.mask = sm::MaskMode::knowledge;
+  config.max_steps = max_steps;
+  std::vector<sm::World> out;
+  for (const char* name : {"train/13_1.map", "train/13_2.map"}) {
+    out.push_back(sm::make_world(
+        std::make_shared<const sm::MapData>(sm::load_map(maps / name), sm::ShapeSet::smorphi()), config));
+  }
+  return out;
+}
+
+ppo::Actors fresh_student(const sm::World& world) {
+  decpomdp::Rng init{11};
+  return ppo::Actors(ppo::spaces_of(world), true, false, {.hidden = {32, 32}, .input_norm = true, .output_gain = 0.01},
+                     init);
+}
+
+bool same(const decpomdp::train::Demonstrations& a, const decpomdp::train::Demonstrations& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a.agent(i) != b.agent(i) || a.action(i) != b.action(i) ||
+        !std::ranges::equal(a.observation(i), b.observation(i)) || !std::ranges::equal(a.mask(i), b.mask(i))) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("The planner's own episodes label every robot's every step it can learn", "[smorphi][imitation]") {
+  const auto w = worlds();
+  decpomdp::ThreadPool pool(1);
+  const ppo::Spaces spaces = ppo::spaces_of(w.front());
+  const sm::DemonstrationRound round = sm::demonstrate(w, sm::GreedyOptions{}, nullptr, 1.0, 4, 21, pool, spaces);
+  REQUIRE(round.episodes.episodes.size() == 4);
+  CHECK(round.episodes.success_rate == 1.0);  // the planner covers both maps
+  std::size_t steps = 0;
+  for (const sm::EpisodeResult& e : round.episodes.episodes) steps += static_cast<std::size_t>(e.steps);
+  CHECK(round.demonstrations.size() + round.unlearnable == 2 * steps);
+  for (std::size_t i = 0; i < round.demonstrations.size(); ++i) {
+    REQUIRE(round.demonstrations.mask(i)[static_cast<std::size_t>(round.demonstrations.action(i))] == 1);
+  }
+  // The planner's episodes are the ones evaluate() plays with it.
+  sm::World first = w.front();
+  sm::GreedyController planner;
+  const sm::EpisodeResult alone = sm::run_episode(first, planner, sm::episode_seed(21, 0), sm::controller_seed(21, 0));
+  CHECK(alone.steps == round.episodes.episodes.front().steps);
+}
+
+TEST_CASE("Demonstrations with a student acting are the same on any number of threads", "[smorphi][imitation]") {
+  const auto w = worlds();
+  const ppo::Actors student = fresh_student(w.front());
+  const ppo::Spaces spaces = ppo::spaces_of(w.front());
+  decpomdp::ThreadPool one(1), two(2);
+  const auto a = sm::demonstrate(w, sm::GreedyOptions{}, &student, 0.5, 3, 5, one, spaces);
+  const auto b = sm::demonstrate(w, sm::GreedyOptions{}, &student, 0.5, 3, 5, two, spaces);
+  const auto c = sm::demonstrate(w, sm::GreedyOptions{}, &student, 0.5, 3, 6, one, spaces);
+  CHECK(same(a.demonstrations, b.demonstrations));
+  CHECK_FALSE(same(a.demonstrations, c.demonstrations));
+  // Half the steps are the untrained student's: slower than the planner alone.
+  const auto planner = sm::demonstrate(w, sm::GreedyOptions{}, nullptr, 1.0, 3, 5, one, spaces);
+  CHECK(a.episodes.mean_steps > planner.episodes.mean_steps);
+}
+
+TEST_CASE("DAgger teaches a student that covers far more than its untrained self", "[smorphi][imitation]") {
+  const auto w = worlds();
+  ppo::Actors student = fresh_student(w.front());
+  decpomdp::ThreadPool pool(2);
+  // Within 150 steps (the planner needs about 90 on this map).
+  auto coverage = [&](const ppo::Actors& actors) {
+    sm::World world = worlds(150).front();
+    sm::PolicyController controller(decpomdp::train::Policy(actors), /*greedy=*/false);
+    return sm::evaluate(world, controller, 4, 77).mean_coverage;
+  };
+  const double before = coverage(student);
+  std::vector<sm::DaggerReport> reports;
+  sm::DaggerOptions options;
+  options.rounds = 3;
+  options.episodes = 8;
+  sm::dagger(w, student, options, 3, pool, [&](const sm::DaggerReport& r) { reports.push_back(r); });
+  REQUIRE(reports.size() == 3);
+  CHECK(reports[0].teacher_share == 1.0);
+  CHECK(reports[2].teacher_share == 0.25);
+  CHECK(reports[2].samples > reports[1].samples);
+  CHECK(reports[2].fit.accuracy > 0.6);
+  const double after = coverage(student);
+  INFO("coverage before " << before << " %, after " << after << " %");
+  CHECK(after > before + 20.0);
+}

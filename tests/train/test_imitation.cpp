@@ -1,0 +1,135 @@
+#include <cstdint>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include <decpomdp/train/imitation.hpp>
+
+#include "common.hpp"
+
+namespace ppo = decpomdp::ppo;
+namespace train = decpomdp::train;
+
+namespace {
+
+// Two agents, 5 observation values, 4 actions (agent 1 has only 3). The teacher's rule:
+// the action of the largest of the first actions' values, among the allowed ones.
+ppo::Spaces spaces() { return {.agents = 2, .observation_size = 5, .state_size = 1, .action_width = 4, .action_counts = {4, 3}}; }
+
+int teacher(const std::vector<float>& obs, const std::vector<std::uint8_t>& mask, std::size_t count) {
+  int best = -1;
+  for (std::size_t a = 0; a < count; ++a) {
+    if (mask[a] != 0 && (best < 0 || obs[a] > obs[static_cast<std::size_t>(best)])) best = static_cast<int>(a);
+  }
+  return best;
+}
+
+train::Demonstrations demonstrations(std::size_t n, decpomdp::Rng& rng) {
+  train::Demonstrations d(spaces());
+  std::vector<float> obs(5);
+  std::vector<std::uint8_t> mask(4);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t agent = i % 2;
+    const std::size_t count = spaces().action_counts[agent];
+    for (float& v : obs) v = static_cast<float>(rng.normal());
+    for (std::size_t a = 0; a < 4; ++a) mask[a] = a < count && rng.uniform01() < 0.8 ? 1 : 0;
+    mask[rng.uniform_int(count)] = 1;
+    d.add(agent, obs, mask, teacher(obs, mask, count));
+  }
+  return d;
+}
+
+ppo::Actors fresh_actors(std::uint64_t seed) {
+  decpomdp::Rng init{seed};
+  return ppo::Actors(spaces(), true, true, {.hidden = {32, 32}, .input_norm = true, .output_gain = 0.01}, init);
+}
+
+// Share of held-out samples on which the greedy policy takes the teacher's action.
+double agreement(const ppo::Actors& actors, const train::Demonstrations& held_out) {
+  ppo::ActWorkspace ws;
+  decpomdp::Rng unused{0};
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < held_out.size(); ++i) {
+    same += actors.act_agent(held_out.agent(i), held_out.observation(i), held_out.mask(i), unused, true, ws) ==
+            held_out.action(i);
+  }
+  return static_cast<double>(same) / static_cast<double>(held_out.size());
+}
+
+}  // namespace
+
+TEST_CASE("Behaviour cloning learns the teacher's rule and keeps to the masks", "[train][imitation]") {
+  decpomdp::Rng rng{3};
+  const train::Demonstrations data = demonstrations(4000, rng);
+  const train::Demonstrations held_out = demonstrations(1000, rng);
+  ppo::Actors actors = fresh_actors(1);
+  const double before = agreement(actors, held_out);
+  train::Imitation imitation(actors);
+  decpomdp::Rng order{4};
+  const train::ImitationReport report = imitation.fit(actors, data, {.epochs = 30, .minibatch_size = 256}, order);
+  CHECK(report.samples == 4000);
+  CHECK(report.gradient_steps == 30 * 16);  // 4000 samples in minibatches of 256: 16 per epoch
+  CHECK(report.accuracy > 0.9);
+  CHECK(report.loss < 0.3);
+  CHECK(before < 0.6);
+  CHECK(agreement(actors, held_out) > 0.9);  // act_agent applies the mask: never a forbidden action
+}
+
+TEST_CASE("Behaviour cloning is a function of its seed and continues across calls", "[train][imitation]") {
+  decpomdp::Rng rng{5};
+  const train::Demonstrations data = demonstrations(600, rng);
+  auto fitted = [&](std::uint64_t seed, std::size_t calls) {
+    ppo::Actors actors = fresh_actors(2);
+    train::Imitation imitation(actors);
+    decpomdp::Rng order{seed};
+    for (std::size_t c = 0; c < calls; ++c) imitation.fit(actors, data, {.epochs = 2, .minibatch_size = 100}, order);
+    return actors.net(0).parameters;
+  };
+  CHECK(fitted(7, 1) == fitted(7, 1));
+  CHECK(fitted(7, 1) != fitted(8, 1));
+  CHECK(fitted(7, 2) != fitted(7, 1));
+}
+
+TEST_CASE("Demonstrations refuse samples that do not fit", "[train][imitation]") {
+  train::Demonstrations d(spaces());
+  const std::vector<float> obs(5, 0.0f);
+  const std::vector<std::uint8_t> mask{1, 0, 1, 0};
+  CHECK_NOTHROW(d.add(0, obs, mask, 2));
+  CHECK_NOTHROW(d.add(0, obs, {}, 3));
+  CHECK_THROWS_AS(d.add(0, obs, mask, 1), std::invalid_argument);                        // masked
+  CHECK_THROWS_AS(d.add(1, obs, {}, 3), std::invalid_argument);                          // agent 1 has 3 actions
+  CHECK_THROWS_AS(d.add(2, obs, {}, 0), std::invalid_argument);                          // no agent 2
+  CHECK_THROWS_AS(d.add(0, std::vector<float>(4, 0.0f), {}, 0), std::invalid_argument);  // short observation
+  CHECK(d.size() == 2);
+  CHECK(d.mask(1)[3] == 1);  // an empty mask allows everything
+  decpomdp::Rng init{1};
+  ppo::Actors other(ppo::Spaces{.agents = 2, .observation_size = 6, .state_size = 1, .action_width = 4,
+                                .action_counts = {4, 3}},
+                    true, false, {.hidden = {4}}, init);
+  train::Imitation imitation(other);
+  decpomdp::Rng order{1};
+  CHECK_THROWS_AS(imitation.fit(other, d, {}, order), std::invalid_argument);
+}
+
+TEST_CASE("A trainer starts from given actors, and only before it runs", "[train][imitation]") {
+  const auto dir = testing::fresh_dir("start_from");
+  train::Trainer<tasks::Goals, decpomdp::MAPPO> trainer(std::vector<tasks::Goals>(4), {}, testing::small_config(),
+                                                        testing::small_options(dir));
+  const ppo::Actors start = train::Trainer<tasks::Goals, decpomdp::MAPPO>(
+                                std::vector<tasks::Goals>(4), {}, testing::small_config(), testing::small_options("", 99))
+                                .learner()
+                                .actors();
+  REQUIRE(start.net(0).parameters != trainer.learner().actors().net(0).parameters);
+  trainer.start_from(start);
+  CHECK(trainer.learner().actors().net(0).parameters == start.net(0).parameters);
+  // Checkpoints hold the given actors: the first one, before any update, is them.
+  trainer.run(decpomdp::Budget{0});
+  CHECK(train::Policy::load(dir / "policy.ckpt").actors().net(0).parameters == start.net(0).parameters);
+  CHECK_THROWS_AS(trainer.start_from(start), std::logic_error);
+  ppo::Config wider = testing::small_config();
+  wider.hidden_sizes = {16};
+  train::Trainer<tasks::Goals, decpomdp::MAPPO> narrow(std::vector<tasks::Goals>(4), {}, wider,
+                                                       testing::small_options(""));
+  CHECK_THROWS_AS(narrow.start_from(start), std::invalid_argument);
+  std::filesystem::remove_all(dir);
+}
