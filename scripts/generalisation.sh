@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The generalisation study of docs/results.md: for each size, both recipes trained on a fresh
 # generated map every episode (knowledge mask; *best* adds the next-step plan and shared
-# shapes), SEEDS seeds each, then every run and the greedy planner evaluated on the test
+# shapes), and the *paper* recipe's observation taught by DAgger from the greedy planner
+# (paper-imitate), SEEDS seeds each, then every run and the greedy planner evaluated on the test
 # maps, the validation maps and 20 freshly generated maps no run has seen (seeds 1001 to
 # 1020), 20 episodes per map, through `smorphi compare` (which reuses finished runs, so an
 # interrupted study continues where it stopped).
@@ -20,7 +21,7 @@ seeds=${SEEDS:-2}
 threads=${THREADS:-2}
 smorphi=build/release/plugins/smorphi/smorphi
 
-study() {  # recipe size, then the recipe's flags
+study() {  # recipe size, then the recipe's flags (a --steps among them replaces the size's PPO budget)
   local name=$1$2 size=$2 agents steps
   shift 2
   case $size in
@@ -30,8 +31,9 @@ study() {  # recipe size, then the recipe's flags
     20) agents=5 steps=1000000 ;;
     *) echo "generalisation: no recipe for size $size" >&2; exit 1 ;;
   esac
+  if [[ " $* " == *" --steps "* ]]; then steps=; fi
   for maps in test validation generated:1001:20; do
-    "$smorphi" compare --size "$size" --agents "$agents" --algos mappo --seeds "$seeds" --steps "$steps" --generated \
+    "$smorphi" compare --size "$size" --agents "$agents" --algos mappo --seeds "$seeds" ${steps:+--steps "$steps"} --generated \
       "$@" --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" --runs "$runs/$name" \
       --out "$runs/$name/eval-${maps%%:*}" > "$runs/$name-eval-${maps%%:*}.txt"
   done
@@ -42,4 +44,6 @@ mkdir -p "$runs"
 for size in "${sizes[@]}"; do
   study best "$size" --mask --next-step --share-shapes
   study paper "$size" --mask
+  # The paper's observation taught by DAgger from the greedy planner alone (no PPO).
+  study paper-imitate "$size" --mask --imitate 12 --imitate-episodes 64 --steps 0
 done

@@ -24,6 +24,23 @@ if(TARGET smorphi)
   decpomdp_add_program_test(smorphi:train_bad_shape EXPECT_FAILURE
     COMMAND ${_smorphi} train --size 13 --fixed-shapes O,Q --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --fixed-shapes: unknown shape 'Q' \\(use a shape name or - for a reconfigurable robot\\)\n$")
+  # Integer options take whole numbers that fit 64 bits: no wrap-around of "-5", no saturation.
+  foreach(_bad IN ITEMS "train;--steps;-5;must be a whole number, got '-5'"
+                        "train;--seed;-1;must be a whole number, got '-1'"
+                        "train;--threads;0;must be at least 1"
+                        "train;--imitate;-2;must be a whole number, got '-2'"
+                        "train;--seed;18446744073709551616;must be at most 18446744073709551615, got '18446744073709551616'"
+                        "compare;--eval-seed;99999999999999999999999999;must be at most 18446744073709551615"
+                        "compare;--steps;1e6;must be a whole number, got '1e6'")
+    list(GET _bad 0 _command)
+    list(GET _bad 1 _option)
+    list(GET _bad 2 _value)
+    list(GET _bad 3 _message)
+    string(MAKE_C_IDENTIFIER "${_command}${_option}_${_value}" _name)
+    decpomdp_add_program_test(smorphi:rejects_${_name} EXPECT_FAILURE
+      COMMAND ${_smorphi} ${_command} --size 13 ${_option} ${_value} --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+      EXPECT "^smorphi: error: ${_option}: ${_message}")
+  endforeach()
   decpomdp_add_program_test(smorphi:train_bad_set EXPECT_FAILURE
     COMMAND ${_smorphi} train --size 13 --set rate=1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --set rate=1: unknown field 'rate'\n$")

@@ -431,16 +431,21 @@ void add_compare_command(CLI::App& app) {
   c->add_option("--agents", o->train.agents, "Number of robots")->capture_default_str()->check(CLI::Range(1, 64));
   c->add_option("--algos", *algos, "Comma-separated algorithms (mappo, ippo)")->capture_default_str();
   c->add_option("--seeds", o->seeds, "Training seeds per algorithm (1..K)")->capture_default_str()->check(whole_number(true));
-  c->add_option("--steps", o->train.steps, "Training budget per run in joint steps")->capture_default_str();
+  c->add_option("--steps", o->train.steps, "Training budget per run in joint steps")
+      ->capture_default_str()
+      ->check(whole_number(false));
   c->add_option("--preset", o->train.preset, "Hyperparameters: coverage, default or paper_table2")->capture_default_str();
   c->add_option("--set", o->train.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
   add_world_flags(*c, o->train);
   add_imitation_flags(*c, o->train);
   c->add_option("--eval-interval", o->train.eval_interval, "Evaluate on the training maps every this many iterations")
-      ->capture_default_str();
-  c->add_option("--threads", o->train.threads, "Runs trained (and evaluated) at once")->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()
+      ->check(whole_number(false));
+  c->add_option("--threads", o->train.threads, "Runs trained (and evaluated) at once")->capture_default_str()->check(whole_number(true));
   c->add_option("--episodes", o->episodes, "Evaluation episodes per test map and run")->capture_default_str()->check(whole_number(true));
-  c->add_option("--eval-seed", o->eval_seed, "Evaluation seed of run 1 (run s uses this + s - 1)")->capture_default_str();
+  c->add_option("--eval-seed", o->eval_seed, "Evaluation seed of run 1 (run s uses this + s - 1)")
+      ->capture_default_str()
+      ->check(whole_number(false));
   c->add_option("--baselines", *baselines, "Comma-separated planners evaluated as rows (greedy, random; empty: none)")
       ->capture_default_str();
   c->add_option("--policy", o->policy, "Which policy of each run: last or best")

@@ -230,6 +230,9 @@ TrainResult train_team(const TrainOptions& o) {
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (summary.status != "completed" || summary.timesteps >= o.steps || elapsed >= o.time_limit) break;
     }
+    // The trainer's closing evaluation (when the last iteration was not an evaluation one)
+    // is of the last policy: a candidate too.
+    if (summary.evaluation && summary.evaluation_iteration == summary.iterations) consider(*summary.evaluation);
     if (!fs::exists(dir / "policy-best.ckpt")) trainer.policy().save(dir / "policy-best.ckpt");
 
     // config.json: the trainer's, plus what the world was.
@@ -271,13 +274,14 @@ TrainResult train_team(const TrainOptions& o) {
 void add_imitation_flags(CLI::App& c, TrainOptions& o) {
   c.add_option("--imitate", o.imitate,
                "DAgger rounds from the greedy planner (which sees the whole world) before PPO; 0: none")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(whole_number(false));
   c.add_option("--imitate-episodes", o.imitate_episodes, "Episodes per DAgger round")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number(true));
   c.add_option("--imitate-epochs", o.imitate_epochs, "Behaviour-cloning epochs after each DAgger round")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number(true));
 }
 
 void add_train_command(CLI::App& app) {
@@ -298,15 +302,21 @@ void add_train_command(CLI::App& app) {
   c->add_option("--algo", o->algo, "mappo or ippo")->check(CLI::IsMember({"mappo", "ippo"}))->capture_default_str();
   c->add_option("--preset", o->preset, "Hyperparameters: coverage, default or paper_table2")->capture_default_str();
   c->add_option("--set", o->set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
-  c->add_option("--steps", o->steps, "Training budget in joint steps")->capture_default_str();
+  c->add_option("--steps", o->steps, "Training budget in joint steps")->capture_default_str()->check(whole_number(false));
   c->add_option("--time-limit", o->time_limit,
                 "Stop at the first ten-iteration boundary after this many seconds (0: none; --steps still caps)")
       ->capture_default_str();
-  c->add_option("--threads", o->threads, "Worker threads (results do not depend on them)")->capture_default_str();
-  c->add_option("--seed", o->seed, "Run seed")->capture_default_str();
+  c->add_option("--threads", o->threads, "Worker threads (results do not depend on them)")
+      ->capture_default_str()
+      ->check(whole_number(true));
+  c->add_option("--seed", o->seed, "Run seed")->capture_default_str()->check(whole_number(false));
   add_world_flags(*c, *o);
-  c->add_option("--eval-interval", o->eval_interval, "Evaluate every this many iterations")->capture_default_str();
-  c->add_option("--eval-episodes", o->eval_episodes, "Evaluation episodes per validation map")->capture_default_str();
+  c->add_option("--eval-interval", o->eval_interval, "Evaluate every this many iterations")
+      ->capture_default_str()
+      ->check(whole_number(false));
+  c->add_option("--eval-episodes", o->eval_episodes, "Evaluation episodes per validation map")
+      ->capture_default_str()
+      ->check(whole_number(false));
   add_imitation_flags(*c, *o);
   c->add_option("--out", o->out, "Run folder")->required();
   c->add_option("--resume", o->resume, "Continue the run of this folder (or checkpoint) with the same settings");
