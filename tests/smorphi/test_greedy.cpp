@@ -39,3 +39,57 @@ TEST_CASE("Random actions rarely cover a map fully: the planner is the yardstick
   CHECK(again.mean_steps == g.mean_steps);
   CHECK(again.mean_return == g.mean_return);
 }
+
+namespace {
+
+// Labels every step of an episode that random moves play (the states a learner reaches, as
+// in imitation): the planner stalls, plans jointly and follows joint plans from states it
+// did not lead to.
+std::vector<int> planner_labels_under_random_moves(const decpomdp::smorphi::World& start, std::uint64_t seed) {
+  namespace sm = decpomdp::smorphi;
+  sm::World world = start;
+  const std::size_t n = world.num_agents();
+  std::vector<float> obs(n * world.observation_size()), rewards(n);
+  std::vector<std::uint8_t> mask(n * world.max_action_count(), 1);
+  std::vector<int> labels(n), moves(n), all;
+  sm::GreedyController planner;
+  sm::RandomController random;
+  world.reset(seed, obs);
+  planner.reset(seed);
+  random.reset(seed + 1);
+  for (;;) {
+    world.action_mask(mask);
+    const sm::Decision d{world.world(), world.agents(), obs, world.observation_size(), mask, world.max_action_count()};
+    planner.act(d, labels);
+    random.act(d, moves);
+    all.insert(all.end(), labels.begin(), labels.end());
+    if (world.step(moves, obs, rewards).done()) break;
+  }
+  return all;
+}
+
+}  // namespace
+
+TEST_CASE("The planner labels states it did not lead to, on any map, the same way each time", "[smorphi][greedy]") {
+  // Its coupled search once read a reconfiguration workspace off the map's edge (caught
+  // here by AddressSanitizer, and in release builds as labels that changed with the heap).
+  namespace sm = decpomdp::smorphi;
+  sm::WorldConfig config;
+  config.robots = 2;
+  config.mask = sm::MaskMode::knowledge;
+  config.max_steps = 1000;
+  config.generate = sm::GeneratorOptions{};
+  config.generate->size = 13;
+  const sm::World world = sm::make_world(
+      std::make_shared<const sm::MapData>(sm::load_map(greedy_maps::dir() / "train/13_1.map"), sm::ShapeSet::smorphi()),
+      config);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const std::vector<int> first = planner_labels_under_random_moves(world, seed);
+    std::vector<std::unique_ptr<int[]>> heap;  // a different heap for the second run
+    for (int k = 0; k < 50; ++k) heap.push_back(std::make_unique<int[]>(static_cast<std::size_t>(k % 9 + 1)));
+    const std::vector<int> second = planner_labels_under_random_moves(world, seed);
+    REQUIRE(first.size() >= 2 * 200);  // long enough to stall and plan jointly
+    CHECK(first == second);
+    for (int a : first) REQUIRE((a >= 0 && a < 5));
+  }
+}

@@ -716,6 +716,8 @@ class GreedyController final : public Controller {
     };
     for (std::size_t k = 0; k < m; ++k) third = third || other_robot(opt.cells[k]);
     if (p.kind == Proposal::Kind::reconfigure) {
+      // The workspace offsets are only valid where the workspace is on the map and free.
+      if (!map.workspace_free(p.transition, s.poses[r].anchor)) return false;
       opt.workspace = &map.workspace_deltas(p.transition);
       opt.origin = static_cast<std::int32_t>(map.grid().index(s.poses[r].anchor));
       for (std::int32_t dl : *opt.workspace) third = third || other_robot(opt.origin + dl);
