@@ -126,6 +126,11 @@ TEST_CASE("A trainer starts from given actors, and only before it runs", "[train
   trainer.run(decpomdp::Budget{0});
   CHECK(train::Policy::load(dir / "policy.ckpt").actors().net(0).parameters == start.net(0).parameters);
   CHECK_THROWS_AS(trainer.start_from(start), std::logic_error);
+  // Claiming a folder that holds a run is refused, every time it is tried.
+  train::Trainer<tasks::Goals, decpomdp::MAPPO> again(std::vector<tasks::Goals>(4), {}, testing::small_config(),
+                                                      testing::small_options(dir));
+  CHECK_THROWS_AS(again.prepare_output(), std::runtime_error);
+  CHECK_THROWS_AS(again.prepare_output(), std::runtime_error);
   ppo::Config wider = testing::small_config();
   wider.hidden_sizes = {16};
   train::Trainer<tasks::Goals, decpomdp::MAPPO> narrow(std::vector<tasks::Goals>(4), {}, wider,

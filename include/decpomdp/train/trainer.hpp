@@ -350,7 +350,6 @@ class Trainer {
 
   void prepare_fresh_output() {
     if (output_prepared_) return;
-    output_prepared_ = true;
     const std::filesystem::path dir = out();
     std::filesystem::create_directories(dir);
     const bool holds_run = std::filesystem::exists(dir / "progress.csv") || !list_checkpoints(dir).empty();
@@ -365,6 +364,7 @@ class Trainer {
       std::error_code ec;
       std::filesystem::remove(path, ec);
     }
+    output_prepared_ = true;  // only once the folder passed the check
   }
 
   void write_config() {
