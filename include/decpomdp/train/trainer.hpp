@@ -155,8 +155,24 @@ class Trainer {
   /// folder, after resume() or a second time.
   /// @throws std::runtime_error if the folder holds a run and `overwrite` is not set.
   void prepare_output() {
-    if (writes() && !started_) prepare_fresh_output();
+    if (!writes() || started_ || output_prepared_) return;
+    const std::filesystem::path dir = out();
+    std::filesystem::create_directories(dir);
+    const bool holds_run = std::filesystem::exists(dir / "progress.csv") || !list_checkpoints(dir).empty();
+    if (holds_run && !options_.overwrite) {
+      throw std::runtime_error(dir.string() + " already holds a training run; resume it or set overwrite");
+    }
+    for (const char* name : {"progress.csv", "timing.csv", "summary.json", "config.json", "policy.ckpt"}) {
+      std::error_code ec;
+      std::filesystem::remove(dir / name, ec);
+    }
+    for (const auto& [iteration, path] : list_checkpoints(dir)) {
+      std::error_code ec;
+      std::filesystem::remove(path, ec);
+    }
+    output_prepared_ = true;  // only once the folder passed the check
   }
+
   /// @brief Starts training from these actors instead of freshly initialised ones (for
   /// example a policy learned by imitation). Checkpoints hold them from the first on, so a
   /// resumed run needs no second call.
@@ -346,25 +362,6 @@ class Trainer {
         metric_names_.emplace_back(m.name);
       }
     }
-  }
-
-  void prepare_fresh_output() {
-    if (output_prepared_) return;
-    const std::filesystem::path dir = out();
-    std::filesystem::create_directories(dir);
-    const bool holds_run = std::filesystem::exists(dir / "progress.csv") || !list_checkpoints(dir).empty();
-    if (holds_run && !options_.overwrite) {
-      throw std::runtime_error(dir.string() + " already holds a training run; resume it or set overwrite");
-    }
-    for (const char* name : {"progress.csv", "timing.csv", "summary.json", "config.json", "policy.ckpt"}) {
-      std::error_code ec;
-      std::filesystem::remove(dir / name, ec);
-    }
-    for (const auto& [iteration, path] : list_checkpoints(dir)) {
-      std::error_code ec;
-      std::filesystem::remove(path, ec);
-    }
-    output_prepared_ = true;  // only once the folder passed the check
   }
 
   void write_config() {
