@@ -94,6 +94,92 @@ TEST_CASE("LayerNorm on the inputs backward matches finite differences", "[nn][g
                   6);
 }
 
+namespace {
+
+// A recurrent network over 3 sequences of 4 steps, with episode starts inside two of them.
+struct SequenceCase {
+  Mat x, initial, weights;
+  std::vector<std::uint8_t> starts;
+};
+
+double sequence_loss(const nn::Mlp<double>& net, const SequenceCase& c, const Mat& x, const Mat& initial) {
+  nn::MlpWorkspace<double> ws(net.spec, static_cast<std::size_t>(x.cols()));
+  const Mat y = nn::forward(net, x, ws, initial, c.starts);
+  return (y.array() * c.weights.array()).sum();
+}
+
+void check_recurrent_gradients(const nn::MlpSpec& spec, std::uint64_t seed) {
+  decpomdp::Rng rng{seed};
+  nn::Mlp<double> net = nn::make_mlp<double>(spec, rng);
+  for (Eigen::Index i = 0; i < net.parameters.size(); ++i) net.parameters[i] += 0.1 * rng.normal();
+  const Eigen::Index sequences = 3, steps = 4, n = sequences * steps;
+  SequenceCase c{random_matrix(static_cast<Eigen::Index>(spec.inputs), n, rng),
+                 random_matrix(static_cast<Eigen::Index>(spec.recurrent), sequences, rng),
+                 random_matrix(static_cast<Eigen::Index>(spec.outputs), n, rng), std::vector<std::uint8_t>(12, 0)};
+  c.starts[0 * sequences + 1] = 1;  // sequence 1 starts an episode at its first step
+  c.starts[2 * sequences + 2] = 1;  // sequence 2 starts one at step 2
+
+  nn::MlpWorkspace<double> ws(spec, static_cast<std::size_t>(n));
+  nn::forward(net, c.x, ws, c.initial, c.starts);
+  nn::output_gradient(ws) = c.weights;
+  Vec grad = Vec::Zero(net.parameters.size());
+  Mat input_grad;
+  nn::backward(net, c.x, ws, grad, &input_grad);
+
+  const double h = 1e-6;
+  for (Eigen::Index k = 0; k < net.parameters.size(); ++k) {
+    nn::Mlp<double> plus = net, minus = net;
+    plus.parameters[k] += h;
+    minus.parameters[k] -= h;
+    const double numeric = (sequence_loss(plus, c, c.x, c.initial) - sequence_loss(minus, c, c.x, c.initial)) / (2 * h);
+    INFO("parameter " << k << " of " << net.parameters.size());
+    REQUIRE(grad[k] == Approx(numeric).epsilon(1e-6).margin(1e-7));
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < c.x.rows(); ++i) {
+      Mat xp = c.x, xm = c.x;
+      xp(i, j) += h;
+      xm(i, j) -= h;
+      const double numeric = (sequence_loss(net, c, xp, c.initial) - sequence_loss(net, c, xm, c.initial)) / (2 * h);
+      INFO("input " << i << ", column " << j);
+      REQUIRE(input_grad(i, j) == Approx(numeric).epsilon(1e-6).margin(1e-7));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("A GRU's backward pass through time matches finite differences", "[nn][gradient][recurrent]") {
+  check_recurrent_gradients({.inputs = 5, .hidden = {}, .outputs = 3, .recurrent = 4}, 11);
+  check_recurrent_gradients(
+      {.inputs = 6, .hidden = {5}, .outputs = 2, .activation = nn::Activation::tanh, .input_norm = true, .recurrent = 3},
+      12);
+}
+
+TEST_CASE("A GRU's state carries over steps and restarts at an episode start", "[nn][recurrent]") {
+  decpomdp::Rng rng{13};
+  const nn::MlpSpec spec{.inputs = 4, .hidden = {6}, .outputs = 2, .recurrent = 5};
+  const auto net = nn::make_mlp<double>(spec, rng);
+  const Mat x = random_matrix(4, 3, rng);  // one sequence of three steps
+  const Mat initial = random_matrix(5, 1, rng);
+  nn::MlpWorkspace<double> ws(spec, 3);
+  const Mat together = nn::forward(net, x, ws, initial, std::vector<std::uint8_t>{0, 0, 0});
+  // Step by step, feeding each step's state into the next, gives the same outputs.
+  Mat state = initial;
+  for (Eigen::Index t = 0; t < 3; ++t) {
+    const Mat y = nn::forward(net, x.col(t), ws, state, std::vector<std::uint8_t>{0});
+    CHECK((y - together.col(t)).cwiseAbs().maxCoeff() < 1e-12);
+    state = ws.gru.outputs.leftCols(1);
+  }
+  // The same sequence from another entering state differs at its first step...
+  const Mat other = nn::forward(net, x, ws, Mat::Zero(5, 1), std::vector<std::uint8_t>{0, 0, 0});
+  CHECK((other.col(0) - together.col(0)).cwiseAbs().maxCoeff() > 1e-6);
+  // ...but not when an episode starts there: the entering state is then zero.
+  const Mat restarted = nn::forward(net, x, ws, initial, std::vector<std::uint8_t>{1, 0, 0});
+  CHECK((restarted - other).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK_THROWS_WITH(nn::forward(net, x, ws), Catch::Contains("needs the state entering"));
+}
+
 TEST_CASE("LayerNorm gives a column the same bits wherever it sits in a batch", "[nn]") {
   decpomdp::Rng rng{9};
   const nn::MlpSpec spec{.inputs = 37, .hidden = {8}, .outputs = 3, .input_norm = true};

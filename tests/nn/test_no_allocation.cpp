@@ -35,11 +35,12 @@ namespace nn = decpomdp::nn;
 namespace {
 
 // One policy-gradient training step, as nn_bench times it.
+// A recurrent network runs its columns as sequences of 4 steps from a zero state.
 template <class Scalar>
 void train_step(const nn::Mlp<Scalar>& net, nn::Mlp<Scalar>& target, const nn::Matrix<Scalar>& x,
                 nn::MlpWorkspace<Scalar>& ws, nn::Vector<Scalar>& grad, nn::AdamState<Scalar>& adam,
-                std::vector<Scalar>& lp) {
-  auto logits = nn::forward(net, x, ws);
+                std::vector<Scalar>& lp, const nn::Matrix<Scalar>& initial, const std::vector<std::uint8_t>& starts) {
+  auto logits = net.spec.recurrent > 0 ? nn::forward(net, x, ws, initial, starts) : nn::forward(net, x, ws);
   auto g = nn::output_gradient(ws);
   for (Eigen::Index j = 0; j < logits.cols(); ++j) {
     const std::span<const Scalar> z(logits.col(j).data(), static_cast<std::size_t>(logits.rows()));
@@ -58,24 +59,29 @@ void train_step(const nn::Mlp<Scalar>& net, nn::Mlp<Scalar>& target, const nn::M
 TEST_CASE("A training step allocates nothing", "[nn][allocation]") {
   decpomdp::Rng rng{1};
   // Large enough that one unsplit product would need heap packing buffers.
-  for (bool norm : {false, true}) {
-    const nn::MlpSpec spec{.inputs = 700, .hidden = {300, 128}, .outputs = 5, .input_norm = norm};
-    auto net = nn::make_mlp<float>(spec, rng);
-    nn::MlpWorkspace<float> ws(spec, 300);
-    nn::Matrix<float> x = nn::Matrix<float>::Random(700, 300);
-    nn::Vector<float> grad = nn::Vector<float>::Zero(net.parameters.size());
-    nn::AdamState<float> adam(net.parameters.size());
-    std::vector<float> lp(5);
-    train_step(net, net, x, ws, grad, adam, lp);  // warm-up (nothing should be lazily allocated)
+  for (std::size_t recurrent : {0, 64}) {
+    for (bool norm : {false, true}) {
+      const nn::MlpSpec spec{.inputs = 700, .hidden = {300, 128}, .outputs = 5, .input_norm = norm,
+                             .recurrent = recurrent};
+      auto net = nn::make_mlp<float>(spec, rng);
+      nn::MlpWorkspace<float> ws(spec, 300);
+      nn::Matrix<float> x = nn::Matrix<float>::Random(700, 300);
+      const nn::Matrix<float> initial = nn::Matrix<float>::Zero(64, 75);
+      std::vector<std::uint8_t> starts(300, 0);
+      nn::Vector<float> grad = nn::Vector<float>::Zero(net.parameters.size());
+      nn::AdamState<float> adam(net.parameters.size());
+      std::vector<float> lp(5);
+      train_step(net, net, x, ws, grad, adam, lp, initial, starts);  // warm-up (nothing should be lazily allocated)
 
-    Eigen::internal::set_is_malloc_allowed(false);
-    const long before = new_calls.load();
-    for (int i = 0; i < 3; ++i) train_step(net, net, x, ws, grad, adam, lp);
-    const long news = new_calls.load() - before;
-    Eigen::internal::set_is_malloc_allowed(true);
-    INFO("input_norm " << norm);
-    CHECK(news == 0);
-    CHECK(eigen_heap_allocations.load() == 0);
+      Eigen::internal::set_is_malloc_allowed(false);
+      const long before = new_calls.load();
+      for (int i = 0; i < 3; ++i) train_step(net, net, x, ws, grad, adam, lp, initial, starts);
+      const long news = new_calls.load() - before;
+      Eigen::internal::set_is_malloc_allowed(true);
+      INFO("input_norm " << norm << ", recurrent " << recurrent);
+      CHECK(news == 0);
+      CHECK(eigen_heap_allocations.load() == 0);
+    }
   }
 }
 

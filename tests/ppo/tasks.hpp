@@ -204,4 +204,104 @@ static_assert(decpomdp::Environment<CueBonus> && decpomdp::ReportsMetrics<CueBon
 static_assert(decpomdp::MaskedEnvironment<Picky> && !decpomdp::ReportsMetrics<Picky>);
 static_assert(!decpomdp::MaskedEnvironment<Goals>);
 
+// A memory task. Each agent privately sees a cue (one-hot of `cues`) at the first step only;
+// then `delay` steps of nothing, then a step flagged "answer now" at which the agent is right
+// when its action equals its cue. The team reward at that last step is the share of right
+// agents (0 before). Without memory an agent is right by chance (1 / cues); a recurrent
+// policy can always be. The metric "correct" is the share of right agents.
+struct Recall {
+  int agents = 2;
+  int cues = 3;
+  int delay = 2;
+  std::vector<int> cue;
+  int t = 0;
+  decpomdp::Rng rng{0};
+  std::array<decpomdp::Metric, 1> metric{{{"correct", 0.0}}};
+
+  std::size_t num_agents() const { return static_cast<std::size_t>(agents); }
+  std::size_t observation_size() const { return static_cast<std::size_t>(cues) + 1; }
+  std::size_t state_size() const { return num_agents() * observation_size(); }
+  std::size_t action_count(std::size_t) const { return static_cast<std::size_t>(cues); }
+
+  void reset(std::uint64_t seed, std::span<float> obs) {
+    rng.reseed(seed);
+    cue.resize(num_agents());
+    for (int& c : cue) c = static_cast<int>(rng.uniform_int(static_cast<std::uint64_t>(cues)));
+    t = 0;
+    metric[0].value = 0.0;
+    observe(obs);
+  }
+  decpomdp::StepOutcome step(std::span<const int> actions, std::span<float> obs, std::span<float> rewards) {
+    double right = 0.0;
+    for (std::size_t i = 0; i < num_agents(); ++i) {
+      check_action(actions[i], action_count(i), i);
+      right += actions[i] == cue[i] ? 1.0 : 0.0;
+    }
+    const bool answer = t == delay + 1;
+    if (answer) metric[0].value = right / agents;
+    std::fill(rewards.begin(), rewards.end(), answer ? static_cast<float>(right / agents) : 0.0f);
+    ++t;
+    observe(obs);
+    return {answer, false};
+  }
+  // The state shows the cues at every step (a centralised critic may know them).
+  void state(std::span<float> out) const {
+    std::fill(out.begin(), out.end(), 0.0f);
+    for (std::size_t i = 0; i < num_agents(); ++i) out[i * observation_size() + static_cast<std::size_t>(cue[i])] = 1.0f;
+  }
+  std::span<const decpomdp::Metric> metrics() const { return metric; }
+  void observe(std::span<float> out) const {
+    std::fill(out.begin(), out.end(), 0.0f);
+    for (std::size_t i = 0; i < num_agents(); ++i) {
+      const std::size_t at = i * observation_size();
+      if (t == 0) out[at + static_cast<std::size_t>(cue[i])] = 1.0f;
+      if (t == delay + 1) out[at + static_cast<std::size_t>(cues)] = 1.0f;
+    }
+  }
+};
+
+// A task for a critic's memory. Each agent sees its cue (0, 1 or 2, one-hot) at the first
+// step only, and the step number (one-hot) at every step; at the last step (step `delay`)
+// it receives its cue as reward, whatever it does. A critic that sees only the current
+// observation cannot tell the return after the first step; one that remembers can.
+struct Payout {
+  int agents = 2;
+  int delay = 3;
+  std::vector<int> cue;
+  int t = 0;
+  decpomdp::Rng rng{0};
+
+  std::size_t num_agents() const { return static_cast<std::size_t>(agents); }
+  std::size_t observation_size() const { return 3 + static_cast<std::size_t>(delay) + 1; }
+  std::size_t state_size() const { return num_agents() * observation_size(); }
+  std::size_t action_count(std::size_t) const { return 2; }
+
+  void reset(std::uint64_t seed, std::span<float> obs) {
+    rng.reseed(seed);
+    cue.resize(num_agents());
+    for (int& c : cue) c = static_cast<int>(rng.uniform_int(3));
+    t = 0;
+    observe(obs);
+  }
+  decpomdp::StepOutcome step(std::span<const int> actions, std::span<float> obs, std::span<float> rewards) {
+    const bool last = t == delay;
+    for (std::size_t i = 0; i < num_agents(); ++i) {
+      check_action(actions[i], 2, i);
+      rewards[i] = last ? static_cast<float>(cue[i]) : 0.0f;
+    }
+    ++t;
+    observe(obs);
+    return {last, false};
+  }
+  void state(std::span<float> out) const { observe(out); }
+  void observe(std::span<float> out) const {
+    std::fill(out.begin(), out.end(), 0.0f);
+    for (std::size_t i = 0; i < num_agents(); ++i) {
+      const std::size_t at = i * observation_size();
+      if (t == 0) out[at + static_cast<std::size_t>(cue[i])] = 1.0f;
+      out[at + 3 + static_cast<std::size_t>(std::min(t, delay))] = 1.0f;
+    }
+  }
+};
+
 }  // namespace tasks

@@ -101,3 +101,44 @@ TEST_CASE("Actors round-trip through an archive", "[ppo][actors]") {
   nn::Archive empty("empty.ckpt");
   CHECK_THROWS_WITH(ppo::Actors::load(empty), Catch::Contains("empty.ckpt: holds no policy"));
 }
+
+TEST_CASE("A recurrent actor carries each row's state to its next step and forgets it at an episode start",
+          "[ppo][actors][recurrent]") {
+  decpomdp::Rng init{21};
+  tasks::Recall recall;  // two agents
+  const ppo::Actors actors(ppo::spaces_of(recall), true, true,
+                           nn::MlpSpec{.hidden = {16}, .output_gain = 3.0, .recurrent = 8}, init);
+  REQUIRE(actors.recurrent() == 8);
+  decpomdp::Rng data{22};
+  const std::size_t obs = actors.spaces().observation_size;
+  std::vector<std::vector<float>> steps;
+  for (int t = 0; t < 6; ++t) steps.push_back(random_observations(2 * obs, data));
+  // The logits (as greedy actions of many draws would show) depend on the history: compare
+  // the workspace's states instead, which are the history's summary.
+  auto states_after = [&](std::size_t from, ppo::ActWorkspace& ws) {
+    std::vector<int> actions(2);
+    decpomdp::Rng unused{0};
+    for (std::size_t t = from; t < steps.size(); ++t) actors.act(steps[t], {}, actions, unused, true, ws);
+    return nn::Matrix<float>(ws.memory.leftCols(2));
+  };
+  ppo::ActWorkspace whole, tail;
+  const nn::Matrix<float> after_all = states_after(0, whole);
+  const nn::Matrix<float> after_tail = states_after(3, tail);
+  CHECK((after_all - after_tail).cwiseAbs().maxCoeff() > 1e-4);  // the first steps are remembered
+  // begin_episode() makes the workspace forget: the same steps then give the same states.
+  ppo::Actors::begin_episode(whole);
+  CHECK(states_after(3, whole) == after_tail);
+  // One robot acting alone (act_agent, its own workspace) keeps the same state as its row.
+  ppo::ActWorkspace robot;
+  decpomdp::Rng unused{0};
+  for (std::size_t t = 3; t < steps.size(); ++t) {
+    (void)actors.act_agent(1, std::span<const float>(steps[t]).subspan(obs, obs), {}, unused, true, robot);
+  }
+  CHECK(robot.memory.col(1) == after_tail.col(1));
+  // The recurrent spec survives a save and load.
+  nn::Archive a;
+  actors.save(a);
+  const ppo::Actors back = ppo::Actors::load(nn::Archive::parse(a.bytes(), "memory"));
+  CHECK(back.recurrent() == 8);
+  CHECK(back.net(0).parameters == actors.net(0).parameters);
+}

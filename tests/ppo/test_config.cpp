@@ -94,6 +94,18 @@ TEST_CASE("Invalid hyperparameters are rejected with the field's name", "[ppo][c
   c = ppo::Config{};
   c.hidden_sizes = {64, 0};
   CHECK_THROWS_WITH(ppo::validate(c), Catch::Contains("hidden_sizes"));
+  c = ppo::Config{};
+  c.recurrent_chunk = 3;
+  CHECK_THROWS_WITH(ppo::validate(c), Catch::Contains("recurrent_chunk must be 1, 2, 4, 8, 16, 32 or 64 (got 3)"));
+  c = ppo::Config{};
+  c.recurrent = 32;
+  c.minibatch_size = 100;  // 16 steps per sequence do not divide it
+  CHECK_THROWS_WITH(ppo::validate(c), Catch::Contains("minibatch_size must be a multiple of recurrent_chunk"));
+  c.minibatch_size = 512;
+  c.batch_size = 2056;  // 257 steps per environment
+  CHECK_THROWS_WITH(ppo::validate(c), Catch::Contains("batch_size must give a rollout length"));
+  c.recurrent = 0;
+  CHECK_NOTHROW(ppo::validate(c));  // a feed-forward actor has no sequences
 }
 
 TEST_CASE("The guides list every field with its default and help", "[ppo][config][docs]") {

@@ -110,3 +110,50 @@ TEST_CASE("Masked agents with different action counts learn their best allowed a
   CHECK(returns.front() < 15.0);
   CHECK(returns.back() > 29.0);
 }
+
+TEST_CASE("A recurrent actor remembers what a feed-forward one cannot", "[learning][slow][recurrent]") {
+  // Recall: the cue is seen at the first step only and must be answered three steps later.
+  // Without memory the greedy answer is right one time in three; with a GRU it is learned.
+  for (const auto algo : {"mappo", "ippo"}) {
+    const std::vector<tasks::Recall> envs(8), evals(4);
+    ppo::Config c = learning_config();
+    train::Options o = quiet(2);
+    o.eval_episodes = 50;
+    auto correct = [&](std::size_t recurrent) {
+      c.recurrent = recurrent;
+      c.recurrent_chunk = 4;  // one episode
+      return decpomdp::with_algorithm(algo, [&]<class A>(std::type_identity<A>) {
+        train::Trainer<tasks::Recall, A> trainer(envs, evals, c, o);
+        const train::Summary s = trainer.run(Budget{40960});
+        REQUIRE(s.evaluation.has_value());
+        return s.evaluation->greedy.metrics[0].value;
+      });
+    };
+    const double feed_forward = correct(0), recurrent = correct(16);
+    INFO(algo << ": feed-forward " << feed_forward << ", recurrent " << recurrent);
+    CHECK(feed_forward < 0.6);
+    CHECK(recurrent > 0.95);
+  }
+}
+
+TEST_CASE("A recurrent critic predicts returns that the current observation does not tell", "[learning][slow][recurrent]") {
+  // Payout: the reward at the fourth step is the cue seen at the first. IPPO's local critic
+  // sees the agent's observation only: without memory it explains the returns of the first
+  // step and not of the three after it.
+  auto explained = [](std::size_t critic_recurrent) {
+    ppo::Config c = learning_config();
+    c.critic_recurrent = critic_recurrent;
+    c.recurrent_chunk = 4;
+    tasks::Payout env;
+    decpomdp::IPPO algo(env, c, 4, 2);
+    double last = 0.0;
+    ppo::Callbacks callbacks;
+    callbacks.on_iteration = [&](const ppo::IterationReport& r) { last = r.update.explained_variance; };
+    algo.train(env, Budget{20480}, callbacks);
+    return last;
+  };
+  const double feed_forward = explained(0), recurrent = explained(16);
+  INFO("explained variance: feed-forward critic " << feed_forward << ", recurrent critic " << recurrent);
+  CHECK(feed_forward < 0.6);
+  CHECK(recurrent > 0.9);
+}

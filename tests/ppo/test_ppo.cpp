@@ -189,3 +189,26 @@ TEST_CASE("set_actors takes another learner's policy of the same shape only", "[
   const MAPPO c(env, narrow, 1);
   CHECK_THROWS_AS(a.set_actors(c.actors()), std::invalid_argument);
 }
+
+TEST_CASE("Recurrent training is a function of the seed, for any thread count", "[ppo][recurrent]") {
+  ppo::Config c = small();
+  c.recurrent = 8;
+  c.recurrent_chunk = 8;
+  c.minibatch_size = 96;  // 12 sequences: one full shard of 8 and a partial one
+  const auto a = trained<MAPPO>(tasks::Recall{}, c, 5, 1, 1024);
+  const auto b = trained<MAPPO>(tasks::Recall{}, c, 5, 2, 1024);
+  const auto d = trained<MAPPO>(tasks::Recall{}, c, 6, 1, 1024);
+  CHECK(a.actors().recurrent() == 8);
+  CHECK(same_networks(a, b));
+  CHECK_FALSE(same_networks(a, d));
+  c.recurrent_chunk = 4;  // the sequence length changes the gradients
+  CHECK_FALSE(same_networks(a, trained<MAPPO>(tasks::Recall{}, c, 5, 1, 1024)));
+  // A recurrent critic too, alone and with a recurrent actor (IPPO's local critic).
+  for (std::size_t actor : {0, 8}) {
+    c.recurrent = actor;
+    c.critic_recurrent = 8;
+    const auto e = trained<IPPO>(tasks::Recall{}, c, 5, 1, 1024);
+    CHECK(e.critic(0).spec.recurrent == 8);
+    CHECK(same_networks(e, trained<IPPO>(tasks::Recall{}, c, 5, 2, 1024)));
+  }
+}

@@ -40,7 +40,7 @@ ppo::Actors fresh_student(const sm::World& world) {
 bool same(const decpomdp::train::Demonstrations& a, const decpomdp::train::Demonstrations& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a.agent(i) != b.agent(i) || a.action(i) != b.action(i) ||
+    if (a.agent(i) != b.agent(i) || a.action(i) != b.action(i) || a.starts_episode(i) != b.starts_episode(i) ||
         !std::ranges::equal(a.observation(i), b.observation(i)) || !std::ranges::equal(a.mask(i), b.mask(i))) {
       return false;
     }
@@ -59,10 +59,16 @@ TEST_CASE("The planner's own episodes label every robot's every step it can lear
   CHECK(round.episodes.success_rate == 1.0);  // the planner covers both maps
   std::size_t steps = 0;
   for (const sm::EpisodeResult& e : round.episodes.episodes) steps += static_cast<std::size_t>(e.steps);
-  CHECK(round.demonstrations.size() + round.unlearnable == 2 * steps);
+  // Every step of every robot is kept, in order; the unlearnable ones without a label.
+  CHECK(round.demonstrations.size() == 2 * steps);
+  CHECK(round.demonstrations.labelled() + round.unlearnable == 2 * steps);
+  std::size_t starts = 0;
   for (std::size_t i = 0; i < round.demonstrations.size(); ++i) {
+    starts += round.demonstrations.starts_episode(i) ? 1 : 0;
+    if (round.demonstrations.action(i) < 0) continue;
     REQUIRE(round.demonstrations.mask(i)[static_cast<std::size_t>(round.demonstrations.action(i))] == 1);
   }
+  CHECK(starts == 2 * 4);  // each robot's first step of each episode
   // The planner's episodes are the ones evaluate() plays with it.
   sm::World first = w.front();
   sm::GreedyController planner;
@@ -80,6 +86,11 @@ TEST_CASE("Demonstrations with a student acting are the same on any number of th
   const auto c = sm::demonstrate(w, sm::GreedyOptions{}, &student, 0.5, 3, 6, one, spaces);
   CHECK(same(a.demonstrations, b.demonstrations));
   CHECK_FALSE(same(a.demonstrations, c.demonstrations));
+  // So with a recurrent student, whose state each episode starts afresh.
+  decpomdp::Rng init{9};
+  const ppo::Actors recurrent(spaces, true, false, {.hidden = {32}, .output_gain = 0.01, .recurrent = 16}, init);
+  CHECK(same(sm::demonstrate(w, sm::GreedyOptions{}, &recurrent, 0.5, 3, 5, one, spaces).demonstrations,
+             sm::demonstrate(w, sm::GreedyOptions{}, &recurrent, 0.5, 3, 5, two, spaces).demonstrations));
   // Half the steps are the untrained student's: slower than the planner alone.
   const auto planner = sm::demonstrate(w, sm::GreedyOptions{}, nullptr, 1.0, 3, 5, one, spaces);
   CHECK(a.episodes.mean_steps > planner.episodes.mean_steps);

@@ -138,3 +138,51 @@ TEST_CASE("A trainer starts from given actors, and only before it runs", "[train
   CHECK_THROWS_AS(narrow.start_from(start), std::invalid_argument);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("A recurrent student learns from whole episodes what a feed-forward one cannot", "[train][imitation][recurrent]") {
+  // The teacher answers every step of an episode with a cue the agents see at its first step
+  // only; some steps carry no label. A feed-forward student can be right by chance after the
+  // first step, a recurrent one always.
+  const ppo::Spaces recall = ppo::spaces_of(tasks::Recall{});
+  auto episodes = [&](std::size_t count, decpomdp::Rng& rng) {
+    train::Demonstrations d(recall);
+    std::vector<float> obs(recall.observation_size);
+    for (std::size_t e = 0; e < count; ++e) {
+      d.start_episode();
+      const int cue[2] = {static_cast<int>(rng.uniform_int(3)), static_cast<int>(rng.uniform_int(3))};
+      const std::size_t length = 6 + rng.uniform_int(30);  // 6 to 35 steps: sequences of 16 and shorter
+      for (std::size_t t = 0; t < length; ++t) {
+        for (std::size_t a = 0; a < 2; ++a) {
+          std::fill(obs.begin(), obs.end(), 0.0f);
+          if (t == 0) obs[static_cast<std::size_t>(cue[a])] = 1.0f;
+          if (t % 5 == 4) {
+            d.add_unlabelled(a, obs, {});
+          } else {
+            d.add(a, obs, {}, cue[a]);
+          }
+        }
+      }
+    }
+    return d;
+  };
+  decpomdp::Rng rng{31};
+  const train::Demonstrations data = episodes(200, rng);
+  CHECK(data.labelled() < data.size());
+  CHECK(data.starts_episode(0));
+  CHECK(data.starts_episode(1));  // each agent's first step
+  CHECK_FALSE(data.starts_episode(2));
+  auto accuracy = [&](std::size_t recurrent) {
+    decpomdp::Rng init{32};
+    ppo::Actors actors(recall, true, false, {.hidden = {32}, .output_gain = 0.01, .recurrent = recurrent}, init);
+    train::Imitation imitation(actors);
+    decpomdp::Rng order{33};
+    const train::ImitationConfig config{.epochs = 25, .minibatch_size = 256, .learning_rate = 3e-3};
+    const train::ImitationReport report = imitation.fit(actors, data, config, order);
+    CHECK(report.samples == data.labelled());
+    return report.accuracy;
+  };
+  const double feed_forward = accuracy(0), recurrent = accuracy(16);
+  INFO("feed-forward " << feed_forward << ", recurrent " << recurrent);
+  CHECK(feed_forward < 0.55);
+  CHECK(recurrent > 0.97);
+}

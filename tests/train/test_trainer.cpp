@@ -93,6 +93,28 @@ TEST_CASE("A run resumed from a checkpoint is bit-identical to an uninterrupted 
   fs::remove_all(again);
 }
 
+TEST_CASE("A recurrent run resumed from a checkpoint mid-episode is bit-identical to an uninterrupted one",
+          "[train][recurrent]") {
+  // Goals episodes run on across iterations, so the checkpoint holds the networks' states.
+  decpomdp::ppo::Config c = small_config();
+  c.recurrent = 8;
+  c.critic_recurrent = 4;
+  c.recurrent_chunk = 16;
+  c.minibatch_size = 128;
+  const fs::path dir = fresh_dir("resume_recurrent"), again = fresh_dir("resume_recurrent_reference");
+  goals_trainer(small_options(dir), c).run(Budget{1024});
+  auto resumed = goals_trainer(small_options(dir), c);
+  resumed.resume(dir);
+  resumed.run(Budget{full});
+  auto uninterrupted = goals_trainer(small_options(again), c);
+  uninterrupted.run(Budget{full});
+  CHECK(read_text(dir / "progress.csv") == read_text(again / "progress.csv"));
+  CHECK(resumed.learner().actors().net(0).parameters == uninterrupted.learner().actors().net(0).parameters);
+  CHECK(resumed.learner().critic(0).parameters == uninterrupted.learner().critic(0).parameters);
+  fs::remove_all(dir);
+  fs::remove_all(again);
+}
+
 TEST_CASE("Resuming from an older checkpoint trims the logs back to it", "[train]") {
   const fs::path dir = fresh_dir("older");
   goals_trainer(small_options(dir)).run(Budget{full});

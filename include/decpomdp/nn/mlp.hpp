@@ -1,12 +1,18 @@
 /// @file mlp.hpp
-/// @brief A multilayer perceptron on Eigen with an optional LayerNorm on its inputs,
-/// orthogonal initialisation and a hand-written backward pass.
+/// @brief A multilayer perceptron on Eigen with an optional LayerNorm on its inputs, an
+/// optional GRU before its output layer, orthogonal initialisation and a hand-written
+/// backward pass.
 ///
 /// Batches are column-major `features x batch` matrices, so a row-major buffer of
 /// `batch` observation vectors (what VectorEnv writes) has exactly this memory layout.
 /// All parameters live in one flat vector (LayerNorm gain and bias first, then per layer
-/// the `outputs x inputs` column-major weights and the bias), so optimisers, gradient
-/// clipping and serialisation work on one contiguous array; gradients use the same layout.
+/// the `outputs x inputs` column-major weights and the bias, then the GRU if any), so
+/// optimisers, gradient clipping and serialisation work on one contiguous array; gradients
+/// use the same layout.
+///
+/// A recurrent network (`recurrent > 0`) runs input -> LayerNorm -> hidden layers -> GRU ->
+/// output layer over sequences (see gru.hpp for the column order and the start flags), so
+/// its forward pass takes the state entering each sequence.
 ///
 /// A forward or backward pass allocates nothing: the activations live in an MlpWorkspace
 /// sized once for the largest batch, bias and activation are applied in place on the
@@ -27,6 +33,8 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -38,6 +46,7 @@
 
 #include "decpomdp/nn/activation.hpp"
 #include "decpomdp/nn/gemm.hpp"
+#include "decpomdp/nn/gru.hpp"
 #include "decpomdp/random.hpp"
 
 namespace decpomdp::nn {
@@ -51,14 +60,21 @@ struct MlpSpec {
   bool input_norm = false;                 ///< LayerNorm (with learned gain and bias) on the inputs
   double hidden_gain = 0.0;                ///< orthogonal-init gain of hidden layers; 0 = default_gain(activation)
   double output_gain = 1.0;                ///< orthogonal-init gain of the output layer (0.01 for a policy head)
+  std::size_t recurrent = 0;               ///< width of a GRU between the hidden layers and the output layer (0 = none)
 
-  /// @brief Number of weight layers (hidden layers + the output layer).
+  /// @brief Number of weight layers (hidden layers + the output layer; the GRU is apart).
   /// @return `hidden.size() + 1`.
   [[nodiscard]] std::size_t layer_count() const noexcept { return hidden.size() + 1; }
+  /// @brief Input width of the GRU: the last hidden layer's width, or the inputs.
+  /// @return Its fan-in.
+  [[nodiscard]] std::size_t gru_inputs() const noexcept { return hidden.empty() ? inputs : hidden.back(); }
   /// @brief Input width of a layer.
   /// @param layer Layer index in [0, layer_count()).
-  /// @return Its fan-in.
-  [[nodiscard]] std::size_t layer_inputs(std::size_t layer) const { return layer == 0 ? inputs : hidden[layer - 1]; }
+  /// @return Its fan-in (the output layer reads the GRU where there is one).
+  [[nodiscard]] std::size_t layer_inputs(std::size_t layer) const {
+    if (recurrent > 0 && layer + 1 == layer_count()) return recurrent;
+    return layer == 0 ? inputs : hidden[layer - 1];
+  }
   /// @brief Output width of a layer.
   /// @param layer Layer index in [0, layer_count()).
   /// @return Its fan-out.
@@ -70,7 +86,7 @@ struct MlpSpec {
   [[nodiscard]] std::size_t parameter_count() const {
     std::size_t n = input_norm ? 2 * inputs : 0;
     for (std::size_t l = 0; l < layer_count(); ++l) n += layer_outputs(l) * (layer_inputs(l) + 1);
-    return n;
+    return n + (recurrent > 0 ? gru_parameter_count(gru_inputs(), recurrent) : 0);
   }
   /// @brief Checks the shape.
   /// @throws std::invalid_argument if a width is zero or a gain is negative.
@@ -87,12 +103,15 @@ struct MlpSpec {
 
 /// @brief An MlpSpec as JSON.
 /// @param spec The spec.
-/// @return `{"inputs", "hidden", "outputs", "activation", "input_norm", "hidden_gain", "output_gain"}`.
+/// @return `{"inputs", "hidden", "outputs", "activation", "input_norm", "hidden_gain", "output_gain"}`,
+/// and `"recurrent"` for a recurrent network (feed-forward specs are written as before it existed).
 [[nodiscard]] inline nlohmann::json spec_to_json(const MlpSpec& spec) {
-  return {{"inputs", spec.inputs},           {"hidden", spec.hidden},
-          {"outputs", spec.outputs},         {"activation", std::string(to_string(spec.activation))},
-          {"input_norm", spec.input_norm},   {"hidden_gain", spec.hidden_gain},
-          {"output_gain", spec.output_gain}};
+  nlohmann::json j = {{"inputs", spec.inputs},           {"hidden", spec.hidden},
+                      {"outputs", spec.outputs},         {"activation", std::string(to_string(spec.activation))},
+                      {"input_norm", spec.input_norm},   {"hidden_gain", spec.hidden_gain},
+                      {"output_gain", spec.output_gain}};
+  if (spec.recurrent > 0) j["recurrent"] = spec.recurrent;
+  return j;
 }
 
 /// @brief Reads an MlpSpec written by spec_to_json().
@@ -111,6 +130,7 @@ struct MlpSpec {
     spec.input_norm = j.at("input_norm").get<bool>();
     spec.hidden_gain = j.at("hidden_gain").get<double>();
     spec.output_gain = j.at("output_gain").get<double>();
+    if (j.contains("recurrent")) spec.recurrent = j.at("recurrent").get<std::size_t>();
     spec.validate();
     return spec;
   } catch (const nlohmann::json::exception& e) {
@@ -124,6 +144,7 @@ struct MlpLayout {
   std::size_t norm_bias = 0;              ///< offset of the LayerNorm bias (if any)
   std::vector<std::size_t> weights;       ///< offset of each layer's weights
   std::vector<std::size_t> biases;        ///< offset of each layer's bias
+  std::size_t gru = 0;                    ///< offset of the GRU (if any)
   std::size_t size = 0;                   ///< total length
 
   /// @brief Computes the layout of a spec.
@@ -142,6 +163,8 @@ struct MlpLayout {
       biases.push_back(at);
       at += spec.layer_outputs(l);
     }
+    gru = at;
+    if (spec.recurrent > 0) at += gru_parameter_count(spec.gru_inputs(), spec.recurrent);
     size = at;
   }
 };
@@ -202,6 +225,18 @@ struct Mlp {
   [[nodiscard]] Eigen::Map<Vector<Scalar>> norm_bias(Vector<Scalar>& flat) const {
     return {flat.data() + layout.norm_bias, static_cast<Eigen::Index>(spec.inputs)};
   }
+  /// @brief The GRU's blocks (requires `spec.recurrent > 0`).
+  /// @param flat Parameters, gradients or moments.
+  /// @return Writable views.
+  [[nodiscard]] auto gru(Vector<Scalar>& flat) const {
+    return gru_blocks<Scalar>(flat.data(), layout.gru, spec.gru_inputs(), spec.recurrent);
+  }
+  /// @brief The GRU's blocks (requires `spec.recurrent > 0`).
+  /// @param flat Parameters, gradients or moments.
+  /// @return Read-only views.
+  [[nodiscard]] auto gru(const Vector<Scalar>& flat) const {
+    return gru_blocks<Scalar>(flat.data(), layout.gru, spec.gru_inputs(), spec.recurrent);
+  }
 };
 
 /// @brief Buffers of one forward and backward pass, sized once for the largest batch.
@@ -216,6 +251,7 @@ struct MlpWorkspace {
   Matrix<Scalar> norm_out;              ///< LayerNorm: gain * standardised + bias
   Matrix<Scalar> norm_delta;            ///< gradient with respect to norm_out (or the inputs)
   Vector<Scalar> norm_rstd;             ///< LayerNorm: 1 / standard deviation per column
+  GruWorkspace<Scalar> gru;             ///< the GRU's pass (recurrent networks)
 
   MlpWorkspace() = default;
   /// @brief Allocates the buffers.
@@ -241,6 +277,7 @@ struct MlpWorkspace {
       norm_out.resize(in, capacity);
       norm_rstd.resize(capacity);
     }
+    if (spec.recurrent > 0) gru.resize(spec.recurrent, max_batch);
   }
 };
 
@@ -330,22 +367,32 @@ void layer_norm_backward(const Mlp<Scalar>& net, MlpWorkspace<Scalar>& ws, Vecto
 
 }  // namespace detail
 
-/// @brief Runs the network on a batch.
-/// @tparam Scalar float or double.
-/// @param net The network.
-/// @param input `inputs x n` (n at most the workspace's capacity).
-/// @param ws The workspace; keeps what backward() needs.
-/// @return A view of the `outputs x n` result inside @p ws (valid until the next pass).
-/// @throws std::invalid_argument if the input's shape does not fit.
+namespace detail {
+
 template <class Scalar>
-Columns<Scalar> forward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen::Ref<const Matrix<Scalar>>>& input,
-                        MlpWorkspace<Scalar>& ws) {
+Columns<Scalar> forward(const Mlp<Scalar>& net, const Eigen::Ref<const Matrix<Scalar>>& input, MlpWorkspace<Scalar>& ws,
+                        const Eigen::Ref<const Matrix<Scalar>>* initial, std::span<const std::uint8_t> starts) {
   const Eigen::Index n = input.cols();
   if (input.rows() != static_cast<Eigen::Index>(net.spec.inputs) || n > ws.capacity ||
       ws.outputs.size() != net.spec.layer_count()) {
     throw std::invalid_argument("nn::forward: input is " + std::to_string(input.rows()) + " x " + std::to_string(n) +
                                 ", the network takes " + std::to_string(net.spec.inputs) +
                                 " rows and the workspace at most " + std::to_string(ws.capacity) + " columns");
+  }
+  const bool recurrent = net.spec.recurrent > 0;
+  if (recurrent != (initial != nullptr)) {
+    throw std::invalid_argument(recurrent ? "nn::forward: a recurrent network needs the state entering its sequences"
+                                          : "nn::forward: a feed-forward network takes no sequence state");
+  }
+  if (recurrent) {
+    const Eigen::Index b = initial->cols();
+    if (initial->rows() != static_cast<Eigen::Index>(net.spec.recurrent) || b == 0 || n % b != 0 ||
+        starts.size() != static_cast<std::size_t>(n) || ws.gru.capacity < n) {
+      throw std::invalid_argument("nn::forward: " + std::to_string(n) + " columns with " +
+                                  std::to_string(starts.size()) + " start flags and an entering state of " +
+                                  std::to_string(initial->rows()) + " x " + std::to_string(b) + "; expected " +
+                                  std::to_string(net.spec.recurrent) + " rows, whole sequences and a flag per column");
+    }
   }
   ws.batch = n;
   const std::size_t last = net.spec.layer_count() - 1;
@@ -356,14 +403,55 @@ Columns<Scalar> forward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen
     activate(l == last ? Activation::identity : net.spec.activation, out);
   };
   if (net.spec.input_norm) {
-    detail::layer_norm_forward<Scalar>(input, net.parameters.data() + net.layout.norm_gain,
-                                       net.parameters.data() + net.layout.norm_bias, ws);
-    layer(0, ws.norm_out.leftCols(n));
-  } else {
-    layer(0, input);
+    layer_norm_forward<Scalar>(input, net.parameters.data() + net.layout.norm_gain,
+                               net.parameters.data() + net.layout.norm_bias, ws);
   }
-  for (std::size_t l = 1; l <= last; ++l) layer(l, ws.outputs[l - 1].leftCols(n));
+  const auto features = [&](std::size_t l) -> Eigen::Ref<const Matrix<Scalar>> {  // the input of hidden layer l
+    if (l > 0) return ws.outputs[l - 1].leftCols(n);
+    if (net.spec.input_norm) return ws.norm_out.leftCols(n);
+    return input;
+  };
+  for (std::size_t l = 0; l < last; ++l) layer(l, features(l));
+  if (recurrent) {
+    gru_forward<Scalar>(net.gru(net.parameters), features(last), *initial, starts, ws.gru);
+    layer(last, ws.gru.outputs.leftCols(n));
+  } else {
+    layer(last, features(last));
+  }
   return ws.outputs[last].leftCols(n);
+}
+
+}  // namespace detail
+
+/// @brief Runs a feed-forward network on a batch.
+/// @tparam Scalar float or double.
+/// @param net The network.
+/// @param input `inputs x n` (n at most the workspace's capacity).
+/// @param ws The workspace; keeps what backward() needs.
+/// @return A view of the `outputs x n` result inside @p ws (valid until the next pass).
+/// @throws std::invalid_argument if the input's shape does not fit or the network is recurrent.
+template <class Scalar>
+Columns<Scalar> forward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen::Ref<const Matrix<Scalar>>>& input,
+                        MlpWorkspace<Scalar>& ws) {
+  return detail::forward<Scalar>(net, input, ws, nullptr, {});
+}
+
+/// @brief Runs a recurrent network over B sequences of equal length (time-major columns,
+/// see gru.hpp); the GRU's outputs, the state after each column, stay in `ws.gru.outputs`.
+/// @tparam Scalar float or double.
+/// @param net The network (`spec.recurrent > 0`).
+/// @param input `inputs x n`, n a multiple of B.
+/// @param ws The workspace; keeps what backward() needs.
+/// @param initial `recurrent x B`: the state entering each sequence.
+/// @param starts n flags: non-zero where an episode starts (the state entering it is zero).
+/// @return A view of the `outputs x n` result inside @p ws (valid until the next pass).
+/// @throws std::invalid_argument if a shape does not fit or the network is not recurrent.
+template <class Scalar>
+Columns<Scalar> forward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen::Ref<const Matrix<Scalar>>>& input,
+                        MlpWorkspace<Scalar>& ws,
+                        const std::type_identity_t<Eigen::Ref<const Matrix<Scalar>>>& initial,
+                        std::span<const std::uint8_t> starts) {
+  return detail::forward<Scalar>(net, input, ws, &initial, starts);
 }
 
 /// @brief Where the caller writes dL/d(output) of the last forward pass before backward().
@@ -375,7 +463,9 @@ Columns<Scalar> output_gradient(MlpWorkspace<Scalar>& ws) {
   return ws.deltas.back().leftCols(ws.batch);
 }
 
-/// @brief Backpropagates the gradient in output_gradient(ws) through the last forward pass.
+/// @brief Backpropagates the gradient in output_gradient(ws) through the last forward pass
+/// (for a recurrent network, through time back to each sequence's entering state, which is
+/// taken as given).
 /// @tparam Scalar float or double.
 /// @param net The network (unchanged since the forward pass).
 /// @param input The input of that pass.
@@ -388,36 +478,38 @@ void backward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen::Ref<cons
               Vector<Scalar>& grad, Matrix<Scalar>* input_gradient = nullptr) {
   const Eigen::Index n = ws.batch;
   const std::size_t last = net.spec.layer_count() - 1;
+  const bool recurrent = net.spec.recurrent > 0;
+  if (input_gradient != nullptr) input_gradient->resize(static_cast<Eigen::Index>(net.spec.inputs), n);
+  // With LayerNorm the gradient first goes to the norm's output, else straight to the input.
+  Matrix<Scalar>* const first_target = net.spec.input_norm ? &ws.norm_delta : input_gradient;
+  const auto features = [&](std::size_t l) -> Eigen::Ref<const Matrix<Scalar>> {  // the input of hidden layer l
+    if (l > 0) return ws.outputs[l - 1].leftCols(n);
+    if (net.spec.input_norm) return ws.norm_out.leftCols(n);
+    return input;
+  };
   for (std::size_t l = last + 1; l-- > 0;) {
     auto delta = ws.deltas[l].leftCols(n);
     if (l != last) activation_backward(net.spec.activation, delta, ws.outputs[l].leftCols(n));
-    auto accumulate = [&](const Eigen::Ref<const Matrix<Scalar>>& in) {
-      gemm_add<false, true, Scalar>(net.weight(grad, l), delta, in);
-    };
-    if (l > 0) {
-      accumulate(ws.outputs[l - 1].leftCols(n));
-    } else if (net.spec.input_norm) {
-      accumulate(ws.norm_out.leftCols(n));
+    const bool reads_gru = recurrent && l == last;
+    if (reads_gru) {
+      gemm_add<false, true, Scalar>(net.weight(grad, l), delta, ws.gru.outputs.leftCols(n));
     } else {
-      accumulate(input);
+      gemm_add<false, true, Scalar>(net.weight(grad, l), delta, features(l));
     }
     net.bias(grad, l) += delta.rowwise().sum();
-    if (l > 0) {
-      auto below = ws.deltas[l - 1].leftCols(n);
-      below.setZero();
-      gemm_add<true, false, Scalar>(below, net.weight(net.parameters, l), delta);
-    } else if (Matrix<Scalar>* target = net.spec.input_norm ? &ws.norm_delta : input_gradient; target != nullptr) {
-      // With LayerNorm the gradient first goes to the norm's output, else straight to the input.
-      if (target == input_gradient) target->resize(static_cast<Eigen::Index>(net.spec.inputs), n);
-      auto below = target->leftCols(n);
-      below.setZero();
-      gemm_add<true, false, Scalar>(below, net.weight(net.parameters, 0), delta);
+    Matrix<Scalar>* const below = reads_gru ? &ws.gru.output_gradient : l > 0 ? &ws.deltas[l - 1] : first_target;
+    if (below != nullptr) {
+      auto to = below->leftCols(n);
+      to.setZero();
+      gemm_add<true, false, Scalar>(to, net.weight(net.parameters, l), delta);
+    }
+    if (reads_gru) {
+      auto blocks = net.gru(grad);
+      gru_backward<Scalar>(net.gru(net.parameters), features(last), ws.gru, blocks,
+                           last > 0 ? &ws.deltas[last - 1] : first_target, nullptr);
     }
   }
-  if (net.spec.input_norm) {
-    if (input_gradient != nullptr) input_gradient->resize(static_cast<Eigen::Index>(net.spec.inputs), n);
-    detail::layer_norm_backward(net, ws, grad, input_gradient);
-  }
+  if (net.spec.input_norm) detail::layer_norm_backward(net, ws, grad, input_gradient);
 }
 
 /// @brief Fills a matrix with a scaled orthogonal matrix (Saxe et al.): a Gaussian matrix's
@@ -467,6 +559,11 @@ template <class Scalar>
   for (std::size_t l = 0; l < spec.layer_count(); ++l) {
     const double gain = l + 1 == spec.layer_count() ? spec.output_gain : hidden_gain;
     orthogonal_init(net.weight(net.parameters, l), gain, rng);
+  }
+  if (spec.recurrent > 0) {  // unit gain, as for the GRUs of recurrent MAPPO
+    auto gru = net.gru(net.parameters);
+    orthogonal_init(gru.w, 1.0, rng);
+    orthogonal_init(gru.u, 1.0, rng);
   }
   return net;
 }

@@ -6,6 +6,10 @@
 /// the network and `agent_id` is set. Its action mask is the environment's mask (if any)
 /// with every action at or beyond the agent's own action count removed, so agents with
 /// fewer actions than the policy's output width never choose a missing action.
+///
+/// A recurrent actor (a network with a GRU) carries a state per row from one act() call to
+/// the next inside its ActWorkspace: row r's state is what row r saw before. begin_episode()
+/// marks every row as starting an episode (its state entering the next step is zero).
 #pragma once
 
 #include <algorithm>
@@ -27,7 +31,7 @@
 namespace decpomdp::ppo {
 
 /// @brief Buffers for Actors::act, grown on demand (so a loop that acts on batches of one
-/// size allocates only on its first call).
+/// size allocates only on its first call), and a recurrent actor's state per row.
 struct ActWorkspace {
   nn::Matrix<float> inputs;        ///< network inputs of one group, column per row
   nn::Matrix<float> logits;        ///< logits of every row, in row order
@@ -35,6 +39,10 @@ struct ActWorkspace {
   std::vector<float> log_probs;    ///< one distribution
   std::vector<std::uint8_t> mask;  ///< one row's effective mask
   std::vector<std::size_t> rows;   ///< rows of the group being evaluated
+  nn::Matrix<float> memory;        ///< recurrent actors: the state after each row's last step
+  std::vector<std::uint8_t> starting;  ///< recurrent actors: the row's next step starts an episode
+  nn::Matrix<float> entering;      ///< the states entering one group's rows
+  std::vector<std::uint8_t> starts;  ///< the start flags of one group's rows
 };
 
 /// @brief The actor networks and how agents map onto them.
@@ -94,6 +102,13 @@ class Actors {
   /// @param agent The agent.
   /// @return Its group index.
   [[nodiscard]] std::size_t group_of(std::size_t agent) const noexcept { return share_ ? 0 : agent; }
+  /// @brief Width of the actors' GRU state.
+  /// @return 0 for feed-forward actors.
+  [[nodiscard]] std::size_t recurrent() const noexcept { return nets_.front().spec.recurrent; }
+  /// @brief Marks every row of @p ws as starting an episode: the next act() gives each a zero
+  /// entering state (no-op for feed-forward actors). A fresh workspace starts so too.
+  /// @param ws The workspace.
+  static void begin_episode(ActWorkspace& ws) { std::fill(ws.starting.begin(), ws.starting.end(), std::uint8_t{1}); }
   /// @brief Length of one network input.
   /// @return observation (+ agents).
   [[nodiscard]] std::size_t input_size() const noexcept {
@@ -174,7 +189,7 @@ class Actors {
         const std::size_t r = ws.rows[static_cast<std::size_t>(j)];
         write_input(observations.subspan(r * obs, obs), r % spaces_.agents, ws.inputs.col(j).data());
       }
-      const auto out = nn::forward(nets_[g], ws.inputs.leftCols(m), ws.network);
+      const auto out = run(g, ws.rows, ws);
       for (Eigen::Index j = 0; j < m; ++j) ws.logits.col(static_cast<Eigen::Index>(ws.rows[static_cast<std::size_t>(j)])) = out.col(j);
     }
     for (std::size_t r = 0; r < rows; ++r) {
@@ -211,9 +226,10 @@ class Actors {
                                   std::to_string(spaces_.observation_size) + " and " + std::to_string(width) +
                                   " (or none)");
     }
-    reserve(ws, 1);
+    reserve(ws, agent + 1);
     write_input(observation, agent, ws.inputs.col(0).data());
-    const auto out = nn::forward(nets_[group_of(agent)], ws.inputs.leftCols(1), ws.network);
+    ws.rows.assign(1, agent);
+    const auto out = run(group_of(agent), ws.rows, ws);
     ws.logits.col(0) = out.col(0);
     effective_mask(agent, mask, ws.mask);
     const std::span<const float> z(ws.logits.col(0).data(), width);
@@ -256,7 +272,8 @@ class Actors {
     }
   }
 
-  /// @brief Makes sure @p ws holds buffers for @p rows rows.
+  /// @brief Makes sure @p ws holds buffers for @p rows rows (and a state for each, kept
+  /// where it exists already; a new row starts an episode).
   /// @param ws The workspace.
   /// @param rows The row count.
   void reserve(ActWorkspace& ws, std::size_t rows) const {
@@ -269,9 +286,39 @@ class Actors {
       ws.mask.resize(spaces_.action_width);
       ws.rows.reserve(rows);
     }
+    const auto h = static_cast<Eigen::Index>(recurrent());
+    if (h > 0 && (ws.memory.rows() != h || ws.memory.cols() < n)) {
+      const Eigen::Index kept = ws.memory.rows() == h ? ws.memory.cols() : 0;
+      if (kept == 0) ws.starting.clear();
+      ws.memory.conservativeResize(h, n);
+      ws.memory.rightCols(n - kept).setZero();
+      ws.starting.resize(rows, 1);
+      ws.entering.resize(h, n);
+      ws.starts.resize(rows);
+    }
   }
 
  private:
+  // The network of group g on the first rows.size() input columns of ws: rows[j] is the row
+  // (the memory column) of input column j.
+  nn::Columns<float> run(std::size_t g, std::span<const std::size_t> rows, ActWorkspace& ws) const {
+    const auto m = static_cast<Eigen::Index>(rows.size());
+    if (recurrent() == 0) return nn::forward(nets_[g], ws.inputs.leftCols(m), ws.network);
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const std::size_t r = rows[static_cast<std::size_t>(j)];
+      ws.entering.col(j) = ws.memory.col(static_cast<Eigen::Index>(r));
+      ws.starts[static_cast<std::size_t>(j)] = ws.starting[r];
+    }
+    const auto out = nn::forward(nets_[g], ws.inputs.leftCols(m), ws.network, ws.entering.leftCols(m),
+                                 std::span<const std::uint8_t>(ws.starts).first(rows.size()));
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const std::size_t r = rows[static_cast<std::size_t>(j)];
+      ws.memory.col(static_cast<Eigen::Index>(r)) = ws.network.gru.outputs.col(j);
+      ws.starting[r] = 0;
+    }
+    return out;
+  }
+
   Spaces spaces_;
   bool share_ = true;
   bool agent_id_ = false;

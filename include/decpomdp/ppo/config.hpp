@@ -50,9 +50,12 @@ struct Config {
   bool critic_observation = false;      ///< a centralised critic also sees the agent's own observation
   double policy_gain = 0.01;            ///< orthogonal-init gain of the policy's output layer
   std::size_t actor_warmup = 0;         ///< first iterations in which only the critic learns (for a policy that starts trained)
+  std::size_t recurrent = 0;            ///< width of a GRU in the actor before its output layer (0 = feed-forward)
+  std::size_t recurrent_chunk = 16;     ///< steps per training sequence of a recurrent actor or critic (truncated backpropagation through time)
+  std::size_t critic_recurrent = 0;     ///< width of a GRU in the critic before its output layer (0 = feed-forward)
 
   /// @brief One help line per field, in field order (the CLI's `--help` and the docs).
-  static constexpr std::array<reflect::Help, 26> help{{
+  static constexpr std::array<reflect::Help, 29> help{{
       {"num_envs", "training environments stepped together (workers)"},
       {"batch_size", "joint environment steps per iteration over all environments (rounded up to a multiple of num_envs)"},
       {"minibatch_size", "agent samples per gradient step"},
@@ -79,6 +82,9 @@ struct Config {
       {"critic_observation", "a centralised critic also sees the agent's own observation"},
       {"policy_gain", "orthogonal-initialisation gain of the policy's output layer"},
       {"actor_warmup", "first iterations in which only the critic learns, the actor held (for a policy that starts trained, e.g. by imitation)"},
+      {"recurrent", "width of a GRU in the actor between its hidden layers and its output layer (recurrent MAPPO / IPPO; 0 = feed-forward)"},
+      {"recurrent_chunk", "steps per training sequence of a recurrent actor or critic: backpropagation through time stops at its start (1, 2, 4, ..., 64; divides the minibatch and the rollout length)"},
+      {"critic_recurrent", "width of a GRU in the critic between its hidden layers and its output layer (0 = feed-forward)"},
   }};
 };
 
@@ -89,7 +95,7 @@ BOOST_HANA_ADAPT_STRUCT(decpomdp::ppo::Config, num_envs, batch_size, minibatch_s
                         critic_learning_rate, adam_epsilon, gamma, gae_lambda, clip, value_clip, value_coef,
                         entropy_coef, max_grad_norm, huber_delta, target_kl, normalize_advantages,
                         value_normalization, hidden_sizes, activation, input_norm, share_parameters, agent_id,
-                        critic_observation, policy_gain, actor_warmup);
+                        critic_observation, policy_gain, actor_warmup, recurrent, recurrent_chunk, critic_recurrent);
 /// @endcond
 
 namespace decpomdp::ppo {
@@ -131,6 +137,15 @@ inline void validate(const Config& config) {
     if (h == 0) fail("hidden_sizes", "must hold positive widths", config.hidden_sizes);
   }
   if (!(config.policy_gain > 0)) fail("policy_gain", "must be positive", config.policy_gain);
+  const std::size_t chunk = config.recurrent_chunk;
+  if (chunk == 0 || chunk > 64 || (chunk & (chunk - 1)) != 0) fail("recurrent_chunk", "must be 1, 2, 4, 8, 16, 32 or 64", chunk);
+  if (config.recurrent > 0 || config.critic_recurrent > 0) {
+    if (config.minibatch_size % chunk != 0) fail("minibatch_size", "must be a multiple of recurrent_chunk", config.minibatch_size);
+    if (rollout_length(config) % chunk != 0) {
+      fail("batch_size", "must give a rollout length per environment (batch_size / num_envs) that is a multiple of recurrent_chunk",
+           config.batch_size);
+    }
+  }
 }
 
 /// @brief The hyperparameters of Table II of the Smorphi coverage paper: learning rate

@@ -7,6 +7,13 @@
 /// runs in fixed chunks of `PPO::chunk` columns and each minibatch's gradient is the sum,
 /// in a fixed order, of fixed shards of `PPO::chunk` samples; threads only decide who
 /// computes which chunk. Every random draw comes from the run's SeedTree streams.
+///
+/// A recurrent actor or critic (`Config::recurrent`, `Config::critic_recurrent`: recurrent
+/// MAPPO / IPPO) keeps a GRU state per agent and environment across steps and iterations
+/// (reset where an episode starts, and saved with the learner's state). The rollout records
+/// the state entering every step; an update trains on sequences of `recurrent_chunk` steps,
+/// each started from its recorded state, with backpropagation through time inside the
+/// sequence (truncated BPTT). A shard holds whole sequences, so the determinism above is kept.
 #pragma once
 
 #include <algorithm>
@@ -91,12 +98,14 @@ class PPO {
     const SeedTree root{seed_};
     Rng init = root.stream(Stream::initialisation).child("critic").rng();
     nn::MlpSpec critic_spec = network_spec(config_, Critic::input_size(spaces_, config_), 1, 1.0);
+    critic_spec.recurrent = config_.critic_recurrent;
     for (std::size_t g = 0; g < groups(); ++g) {
       critics_.push_back(nn::make_mlp<float>(critic_spec, init));
       actor_adam_.emplace_back(actors_.net(g).parameters.size());
       critic_adam_.emplace_back(critics_.back().parameters.size());
     }
     value_norm_.resize(groups());
+    reset_memory();
     sampling_ = root.stream(Stream::sampling).rng();
     shuffling_ = root.stream(Stream::shuffling).rng();
   }
@@ -155,6 +164,16 @@ class PPO {
   /// @brief Training episodes finished.
   /// @return The count.
   [[nodiscard]] std::uint64_t episodes() const noexcept { return episodes_; }
+  /// @brief Forgets the recurrent networks' training states: every training environment's
+  /// next step starts an episode. Call it after resetting the environments that iterate()
+  /// steps (train() does); no-op for feed-forward networks.
+  void reset_memory() {
+    const auto columns = static_cast<Eigen::Index>(spaces_.agents * config_.num_envs);
+    const auto actor = static_cast<Eigen::Index>(config_.recurrent), critic = static_cast<Eigen::Index>(config_.critic_recurrent);
+    memory_ = nn::Matrix<float>::Zero(actor, actor > 0 ? columns : 0);
+    critic_memory_ = nn::Matrix<float>::Zero(critic, critic > 0 ? columns : 0);
+    starting_.assign(recurrent() ? static_cast<std::size_t>(columns) : 0, 1);
+  }
 
   /// @brief The options a VectorEnv for this learner needs (global states only for a
   /// critic that reads them).
@@ -180,6 +199,7 @@ class PPO {
     VectorEnv<E> envs(std::move(copies), SeedTree{seed_}.stream(Stream::environments).child(iteration_), pool,
                       vector_env_options(false));
     envs.reset();
+    reset_memory();
     while (timesteps_ < budget.timesteps) {
       if (callbacks.should_stop && callbacks.should_stop()) break;
       const std::optional<IterationReport> report = iterate(envs, pool, {});
@@ -196,6 +216,9 @@ class PPO {
   void act(std::span<const float> observations, std::span<int> actions, Rng& rng, bool greedy) const {
     actors_.act(observations, {}, actions, rng, greedy, act_workspace_);
   }
+
+  /// @brief Starts an episode for act(): a recurrent policy forgets what it saw.
+  void begin_episode() const { Actors::begin_episode(act_workspace_); }
 
   /// @brief As act() above, with action masks.
   /// @param observations `rows * observation_size` values.
@@ -280,6 +303,12 @@ class PPO {
     archive.put<std::uint64_t>("rng/sampling", std::span<const std::uint64_t>(sampling_.state()));
     archive.put<std::uint64_t>("rng/shuffling", std::span<const std::uint64_t>(shuffling_.state()));
     archive.put<std::uint64_t>("counters", std::vector<std::uint64_t>{iteration_, timesteps_, episodes_});
+    if (recurrent()) {
+      archive.put<float>("memory/actor", std::span<const float>(memory_.data(), static_cast<std::size_t>(memory_.size())));
+      archive.put<float>("memory/critic",
+                         std::span<const float>(critic_memory_.data(), static_cast<std::size_t>(critic_memory_.size())));
+      archive.put<std::uint8_t>("memory/starting", std::span<const std::uint8_t>(starting_));
+    }
   }
 
   /// @brief Restores a state written by write_state().
@@ -345,6 +374,14 @@ class PPO {
     archive.get_into<std::uint64_t>("rng/shuffling", std::span<std::uint64_t>(shuffling));
     std::array<std::uint64_t, 3> counters{};
     archive.get_into<std::uint64_t>("counters", std::span<std::uint64_t>(counters));
+    nn::Matrix<float> memory = memory_, critic_memory = critic_memory_;
+    std::vector<std::uint8_t> starting = starting_;
+    if (recurrent()) {
+      archive.get_into<float>("memory/actor", std::span<float>(memory.data(), static_cast<std::size_t>(memory.size())));
+      archive.get_into<float>("memory/critic",
+                              std::span<float>(critic_memory.data(), static_cast<std::size_t>(critic_memory.size())));
+      archive.get_into<std::uint8_t>("memory/starting", std::span<std::uint8_t>(starting));
+    }
     // Everything was read and checked: commit.
     actors_ = std::move(loaded);
     critics_ = std::move(critics);
@@ -356,6 +393,9 @@ class PPO {
     iteration_ = counters[0];
     timesteps_ = counters[1];
     episodes_ = counters[2];
+    memory_ = std::move(memory);
+    critic_memory_ = std::move(critic_memory);
+    starting_ = std::move(starting);
   }
 
  private:
@@ -386,7 +426,9 @@ class PPO {
   }
   static Actors make_actors(const Spaces& s, const Config& c, std::uint64_t seed) {
     Rng init = SeedTree{seed}.stream(Stream::initialisation).child("actor").rng();
-    return Actors(s, c.share_parameters, c.agent_id, network_spec(c, 0, 0, c.policy_gain), init);
+    nn::MlpSpec spec = network_spec(c, 0, 0, c.policy_gain);
+    spec.recurrent = c.recurrent;
+    return Actors(s, c.share_parameters, c.agent_id, spec, init);
   }
 
   // Buffers are sized on the first iteration (the thread count is known then) and reused.
@@ -397,19 +439,28 @@ class PPO {
     const std::size_t width = spaces_.action_width;
     const std::size_t critic_in = Critic::input_size(spaces_, config_);
     if (rollout_.size() == 0) {
-      rollout_.allocate(steps, envs, agents, width, actors_.input_size(), critic_in);
+      rollout_.allocate(steps, envs, agents, width, actors_.input_size(), critic_in, config_.recurrent,
+                        config_.critic_recurrent);
       step_logits_.resize(static_cast<Eigen::Index>(width), static_cast<Eigen::Index>(rollout_.per_step()));
       staging_.resize(static_cast<Eigen::Index>(critic_in), static_cast<Eigen::Index>(rollout_.per_step()));
       staging_values_.assign(rollout_.per_step(), 0.0f);
       staging_columns_.reserve(rollout_.per_step());
       joint_actions_.assign(rollout_.per_step(), 0);
       indices_.reserve(rollout_.size());
+      sequences_.reserve(rollout_.size());
       const std::size_t mb = std::min(config_.minibatch_size, rollout_.size());
       mb_actor_in_.resize(static_cast<Eigen::Index>(actors_.input_size()), static_cast<Eigen::Index>(mb));
       mb_critic_in_.resize(static_cast<Eigen::Index>(critic_in), static_cast<Eigen::Index>(mb));
       mb_masks_.assign(mb * width, 0);
       for (auto* v : {&mb_old_log_probs_, &mb_advantages_, &mb_targets_, &mb_old_values_}) v->assign(mb, 0.0f);
       mb_actions_.assign(mb, 0);
+      mb_memory_.resize(static_cast<Eigen::Index>(config_.recurrent),
+                        static_cast<Eigen::Index>(config_.recurrent > 0 ? mb : 0));
+      mb_critic_memory_.resize(static_cast<Eigen::Index>(config_.critic_recurrent),
+                               static_cast<Eigen::Index>(config_.critic_recurrent > 0 ? mb : 0));
+      mb_starts_.assign(recurrent() ? mb : 0, 0);
+      staging_memory_.resize(static_cast<Eigen::Index>(config_.critic_recurrent), static_cast<Eigen::Index>(chunk));
+      staging_starts_.assign(chunk, 0);
       actor_total_ = nn::Vector<float>::Zero(actors_.net(0).parameters.size());
       critic_total_ = nn::Vector<float>::Zero(critics_[0].parameters.size());
       log_probs_.assign(width, 0.0f);
@@ -465,9 +516,25 @@ class PPO {
     }
     const auto first = static_cast<Eigen::Index>(base + task.begin);
     const auto n = static_cast<Eigen::Index>(task.count);
-    step_logits_.middleCols(static_cast<Eigen::Index>(task.begin), n) =
-        nn::forward(actors_.net(task.group), rollout_.actor_inputs.middleCols(first, n), s.actor);
-    const auto v = nn::forward(critics_[task.group], rollout_.critic_inputs.middleCols(first, n), s.critic);
+    const auto columns = [&](nn::Matrix<float>& m) { return m.middleCols(static_cast<Eigen::Index>(task.begin), n); };
+    const auto starting =
+        recurrent() ? std::span<std::uint8_t>(starting_).subspan(task.begin, task.count) : std::span<std::uint8_t>{};
+    if (recurrent()) std::copy(starting.begin(), starting.end(), rollout_.starts.begin() + first);
+    // A recurrent network reads its state of each column, the rollout records it, and the
+    // network's new state replaces it.
+    const auto run = [&](const nn::Mlp<float>& net, nn::MlpWorkspace<float>& ws, const auto& inputs,
+                         nn::Matrix<float>& memory, nn::Matrix<float>& recorded) {
+      if (net.spec.recurrent == 0) return nn::forward(net, inputs, ws);
+      recorded.middleCols(first, n) = columns(memory);
+      const auto out = nn::forward(net, inputs, ws, columns(memory), starting);
+      columns(memory) = ws.gru.outputs.leftCols(n);
+      return out;
+    };
+    step_logits_.middleCols(static_cast<Eigen::Index>(task.begin), n) = run(
+        actors_.net(task.group), s.actor, rollout_.actor_inputs.middleCols(first, n), memory_, rollout_.memory);
+    const auto v = run(critics_[task.group], s.critic, rollout_.critic_inputs.middleCols(first, n), critic_memory_,
+                       rollout_.critic_memory);
+    std::fill(starting.begin(), starting.end(), std::uint8_t{0});
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto col = static_cast<std::size_t>(first + j);
       rollout_.values[col] = v(0, j);
@@ -476,9 +543,11 @@ class PPO {
   }
 
   // Values (return scale) of the given columns of one step, with critic inputs written
-  // from @p obs / @p states rows; used for truncation bootstraps and the last values.
+  // from @p obs / @p states rows; used for truncation bootstraps (@p continuing: the final
+  // observation continues its episode) and the last values. A recurrent critic runs one step
+  // from its current state and keeps it.
   void stage_values(std::span<const std::size_t> columns, std::span<const float> obs, std::span<const float> states,
-                    Scratch& s) {
+                    bool continuing, Scratch& s) {
     const std::size_t E = rollout_.envs, A = rollout_.agents, O = spaces_.observation_size, S = spaces_.state_size;
     for (std::size_t p = 0; p < columns.size(); ++p) {
       const std::size_t a = columns[p] / E, e = columns[p] % E, row = e * A + a;
@@ -490,8 +559,16 @@ class PPO {
       const std::size_t g = actors_.group_of(columns[p] / E);
       std::size_t q = p;
       while (q < columns.size() && q - p < chunk && actors_.group_of(columns[q] / E) == g) ++q;
-      const auto v = nn::forward(critics_[g], staging_.middleCols(static_cast<Eigen::Index>(p),
-                                                                   static_cast<Eigen::Index>(q - p)), s.critic);
+      const auto inputs = staging_.middleCols(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q - p));
+      const auto v = [&] {
+        if (config_.critic_recurrent == 0) return nn::forward(critics_[g], inputs, s.critic);
+        for (std::size_t i = p; i < q; ++i) {
+          staging_memory_.col(static_cast<Eigen::Index>(i - p)) = critic_memory_.col(static_cast<Eigen::Index>(columns[i]));
+          staging_starts_[i - p] = continuing ? 0 : starting_[columns[i]];
+        }
+        return nn::forward(critics_[g], inputs, s.critic, staging_memory_.leftCols(static_cast<Eigen::Index>(q - p)),
+                           std::span<const std::uint8_t>(staging_starts_).first(q - p));
+      }();
       for (std::size_t i = p; i < q; ++i) {
         staging_values_[i] = static_cast<float>(value_norm_[g].denormalize(v(0, static_cast<Eigen::Index>(i - p))));
       }
@@ -535,9 +612,10 @@ class PPO {
         rollout_.truncated[col] = outcomes[e].truncated && !outcomes[e].terminated ? 1 : 0;
         rollout_.bootstrap[col] = 0.0f;
         if (rollout_.truncated[col] != 0) staging_columns_.push_back(c);
+        if (!starting_.empty() && outcomes[e].done()) starting_[c] = 1;
       }
       if (!staging_columns_.empty()) {
-        stage_values(staging_columns_, envs.final_observations(), envs.final_states(), scratch_[0]);
+        stage_values(staging_columns_, envs.final_observations(), envs.final_states(), /*continuing=*/true, scratch_[0]);
         for (std::size_t p = 0; p < staging_columns_.size(); ++p) rollout_.bootstrap[base + staging_columns_[p]] = staging_values_[p];
       }
       for (std::size_t e = 0; e < En; ++e) {
@@ -546,7 +624,7 @@ class PPO {
     }
     staging_columns_.clear();
     for (std::size_t c = 0; c < R; ++c) staging_columns_.push_back(c);
-    stage_values(staging_columns_, envs.observations(), envs.states(), scratch_[0]);
+    stage_values(staging_columns_, envs.observations(), envs.states(), /*continuing=*/false, scratch_[0]);
     std::copy(staging_values_.begin(), staging_values_.begin() + static_cast<std::ptrdiff_t>(R), rollout_.last_values.begin());
     return true;
   }
@@ -560,7 +638,14 @@ class PPO {
     const auto first = static_cast<Eigen::Index>(begin);
     const auto n = static_cast<Eigen::Index>(count);
     const auto actor_in = mb_actor_in_.middleCols(first, n);
-    const auto logits = nn::forward(actors_.net(g), actor_in, s.actor);
+    const auto logits = [&] {
+      if (actors_.recurrent() == 0) return nn::forward(actors_.net(g), actor_in, s.actor);
+      // The shard holds whole sequences, time-major, each from its recorded entering state.
+      const std::size_t L = sequence_length();
+      return nn::forward(actors_.net(g), actor_in, s.actor,
+                         mb_memory_.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
+                         std::span<const std::uint8_t>(mb_starts_).subspan(begin, count));
+    }();
     auto dlogits = nn::output_gradient(s.actor);
     const auto entropy_weight = static_cast<float>(-config_.entropy_coef * inv_m);
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -580,7 +665,13 @@ class PPO {
     }
     nn::backward(actors_.net(g), actor_in, s.actor, s.actor_grad);
     const auto critic_in = mb_critic_in_.middleCols(first, n);
-    const auto v = nn::forward(critics_[g], critic_in, s.critic);
+    const auto v = [&] {
+      if (config_.critic_recurrent == 0) return nn::forward(critics_[g], critic_in, s.critic);
+      const std::size_t L = sequence_length();
+      return nn::forward(critics_[g], critic_in, s.critic,
+                         mb_critic_memory_.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
+                         std::span<const std::uint8_t>(mb_starts_).subspan(begin, count));
+    }();
     auto dv = nn::output_gradient(s.critic);
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto i = static_cast<std::size_t>(first + j);
@@ -613,15 +704,22 @@ class PPO {
         }
       }
       prepare_targets(g);
-      const std::size_t M = std::min(config_.minibatch_size, indices_.size());
+      // Minibatches of whole sequences (of one sample each for a feed-forward actor): a
+      // sequence is named by its first sample, one of the first steps of its L.
+      const std::size_t L = sequence_length();
+      sequences_.clear();
+      for (std::size_t i : indices_) {
+        if ((i / r.per_step()) % L == 0) sequences_.push_back(i);
+      }
+      const std::size_t M = std::min(config_.minibatch_size, indices_.size()) / L;
       bool kl_stop = false;
       std::uint64_t group_epochs = 0;
       for (std::size_t epoch = 0; epoch < config_.epochs && !kl_stop; ++epoch) {
-        shuffling_.shuffle(std::span<std::size_t>(indices_));
-        for (std::size_t start = 0; start < indices_.size(); start += M) {
+        shuffling_.shuffle(std::span<std::size_t>(sequences_));
+        for (std::size_t start = 0; start < sequences_.size(); start += M) {
           if (stop && stop()) return false;
-          const std::size_t m = std::min(M, indices_.size() - start);
-          gather(std::span<const std::size_t>(indices_).subspan(start, m));
+          const std::size_t m = std::min(M, sequences_.size() - start) * L;
+          gather(std::span<const std::size_t>(sequences_).subspan(start, m / L));
           const double inv_m = 1.0 / static_cast<double>(m);
           const std::size_t shards = (m + chunk - 1) / chunk;
           const std::size_t slots = std::min(pool.size(), scratch_.size());
@@ -698,22 +796,48 @@ class PPO {
     for (std::size_t i : indices_) r.advantages[i] = static_cast<float>((r.advantages[i] - mean) / (sd + 1e-8));
   }
 
+  // Whether the actor or the critic is recurrent.
+  [[nodiscard]] bool recurrent() const noexcept { return config_.recurrent > 0 || config_.critic_recurrent > 0; }
+  // Steps per training sequence: 1 when both networks are feed-forward.
+  [[nodiscard]] std::size_t sequence_length() const noexcept { return recurrent() ? config_.recurrent_chunk : 1; }
+
+  // Lays out the picked sequences for the shards: shard k holds sequences [kq, (k+1)q) with
+  // q = chunk / L, time-major inside the shard (step t of its sequence s at column
+  // k * chunk + t * q_k + s, q_k the shard's sequence count). With L = 1 minibatch column j
+  // is sample picked[j].
   void gather(std::span<const std::size_t> picked) {
     const Rollout& r = rollout_;
-    const std::size_t K = r.width;
-    for (std::size_t j = 0; j < picked.size(); ++j) {
-      const std::size_t i = picked[j];
-      const auto col = static_cast<Eigen::Index>(j);
-      mb_actor_in_.col(col) = r.actor_inputs.col(static_cast<Eigen::Index>(i));
-      mb_critic_in_.col(col) = r.critic_inputs.col(static_cast<Eigen::Index>(i));
-      std::copy_n(r.masks.begin() + static_cast<std::ptrdiff_t>(i * K), K,
-                  mb_masks_.begin() + static_cast<std::ptrdiff_t>(j * K));
-      mb_actions_[j] = r.actions[i];
-      mb_old_log_probs_[j] = r.log_probs[i];
-      mb_advantages_[j] = r.advantages[i];
-      mb_targets_[j] = r.targets[i];
-      mb_old_values_[j] = r.values[i];
+    const std::size_t L = sequence_length(), per_shard = chunk / L;
+    for (std::size_t j = 0; j < picked.size() * L; ++j) {
+      const std::size_t sequence = j / L, t = j % L, shard = sequence / per_shard;
+      const std::size_t in_shard = std::min(per_shard, picked.size() - shard * per_shard);
+      const std::size_t i = picked[sequence] + t * r.per_step();
+      const std::size_t column = shard * chunk + t * in_shard + sequence % per_shard;
+      if (recurrent()) {
+        mb_starts_[column] = r.starts[i];
+        if (t == 0 && config_.recurrent > 0) mb_memory_.col(static_cast<Eigen::Index>(sequence)) = r.memory.col(static_cast<Eigen::Index>(i));
+        if (t == 0 && config_.critic_recurrent > 0) {
+          mb_critic_memory_.col(static_cast<Eigen::Index>(sequence)) = r.critic_memory.col(static_cast<Eigen::Index>(i));
+        }
+      }
+      put_sample(i, column);
     }
+  }
+
+  // Copies sample i of the rollout into minibatch column j.
+  void put_sample(std::size_t i, std::size_t j) {
+    const Rollout& r = rollout_;
+    const std::size_t K = r.width;
+    const auto col = static_cast<Eigen::Index>(j);
+    mb_actor_in_.col(col) = r.actor_inputs.col(static_cast<Eigen::Index>(i));
+    mb_critic_in_.col(col) = r.critic_inputs.col(static_cast<Eigen::Index>(i));
+    std::copy_n(r.masks.begin() + static_cast<std::ptrdiff_t>(i * K), K,
+                mb_masks_.begin() + static_cast<std::ptrdiff_t>(j * K));
+    mb_actions_[j] = r.actions[i];
+    mb_old_log_probs_[j] = r.log_probs[i];
+    mb_advantages_[j] = r.advantages[i];
+    mb_targets_[j] = r.targets[i];
+    mb_old_values_[j] = r.values[i];
   }
 
   [[nodiscard]] double explained_variance() const {
@@ -760,6 +884,12 @@ class PPO {
   std::vector<int> joint_actions_;
   std::vector<float> log_probs_;
   std::vector<std::size_t> indices_;
+  std::vector<std::size_t> sequences_;
+  nn::Matrix<float> memory_;
+  nn::Matrix<float> critic_memory_;
+  std::vector<std::uint8_t> starting_;
+  nn::Matrix<float> staging_memory_;
+  std::vector<std::uint8_t> staging_starts_;
   std::vector<float> group_values_;
   nn::Matrix<float> mb_actor_in_;
   nn::Matrix<float> mb_critic_in_;
@@ -769,6 +899,9 @@ class PPO {
   std::vector<float> mb_advantages_;
   std::vector<float> mb_targets_;
   std::vector<float> mb_old_values_;
+  nn::Matrix<float> mb_memory_;
+  nn::Matrix<float> mb_critic_memory_;
+  std::vector<std::uint8_t> mb_starts_;
   nn::Vector<float> actor_total_;
   nn::Vector<float> critic_total_;
   mutable ActWorkspace act_workspace_;

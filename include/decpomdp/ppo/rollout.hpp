@@ -37,6 +37,9 @@ struct Rollout {
   std::vector<float> advantages;     ///< GAE advantages (normalised per network when configured)
   std::vector<float> returns;        ///< advantage + estimate
   std::vector<float> targets;        ///< returns on the critic's (normalised) scale
+  nn::Matrix<float> memory;          ///< recurrent actors: the state entering each sample's step
+  nn::Matrix<float> critic_memory;   ///< recurrent critics: the state entering each sample's step
+  std::vector<std::uint8_t> starts;  ///< recurrent networks: the sample's step starts an episode
 
   /// @brief Samples per step.
   /// @return agents x envs.
@@ -60,8 +63,11 @@ struct Rollout {
   /// @param width_ K.
   /// @param actor_input Rows of actor_inputs.
   /// @param critic_input Rows of critic_inputs.
+  /// @param recurrent Rows of memory (0 for a feed-forward actor).
+  /// @param critic_recurrent Rows of critic_memory (0 for a feed-forward critic).
   void allocate(std::size_t steps_, std::size_t envs_, std::size_t agents_, std::size_t width_,
-                std::size_t actor_input, std::size_t critic_input) {
+                std::size_t actor_input, std::size_t critic_input, std::size_t recurrent,
+                std::size_t critic_recurrent) {
     steps = steps_;
     envs = envs_;
     agents = agents_;
@@ -77,6 +83,10 @@ struct Rollout {
     terminated.assign(n, 0);
     truncated.assign(n, 0);
     last_values.assign(per_step(), 0.0f);
+    memory.resize(static_cast<Eigen::Index>(recurrent), recurrent > 0 ? static_cast<Eigen::Index>(n) : 0);
+    critic_memory.resize(static_cast<Eigen::Index>(critic_recurrent),
+                         critic_recurrent > 0 ? static_cast<Eigen::Index>(n) : 0);
+    starts.assign(recurrent > 0 || critic_recurrent > 0 ? n : 0, 0);
   }
 };
 

@@ -137,6 +137,7 @@ class Evaluator {
       const SeedTree node = seeds_.child(j).child(k);
       Rng rng = node.child("sampling").rng();
       env.reset(node.seed(), b.observations);
+      ppo::Actors::begin_episode(b.workspace);
       EpisodeRecord& rec = records_[j * episodes_ + k];
       rec = EpisodeRecord{};
       for (;;) {

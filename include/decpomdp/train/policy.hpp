@@ -92,6 +92,10 @@ class Policy {
     }
   }
 
+  /// @brief Starts an episode: a recurrent policy forgets what it saw (no-op for a
+  /// feed-forward one). Call it before the first act() of every episode.
+  void begin_episode() const { ppo::Actors::begin_episode(workspace_); }
+
   /// @brief Chooses actions, each agent from its own observation and mask. Not safe to call
   /// from several threads at once on one object (copy the Policy per thread).
   /// @param observations `rows * observation_size` values (rows a multiple of the agent count).

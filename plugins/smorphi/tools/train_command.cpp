@@ -122,6 +122,7 @@ void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds,
   dagger.rounds = o.imitate;
   dagger.episodes = o.imitate_episodes;
   dagger.fit.epochs = o.imitate_epochs;
+  dagger.fit.sequence_length = trainer.config().recurrent_chunk;  // a recurrent student learns from sequences as PPO does
   decpomdp::ThreadPool pool(o.threads);
   trainer.prepare_output();
   std::ofstream csv(fs::path(o.out) / "imitation.csv");

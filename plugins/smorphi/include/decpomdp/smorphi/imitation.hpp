@@ -47,6 +47,8 @@ class DemonstrationRecorder final : public Controller {
   void reset(std::uint64_t seed) override {
     teacher_.reset(seed);
     rng_.reseed(SeedTree{seed}.child(1).seed());
+    ppo::Actors::begin_episode(workspace_);
+    sink_.start_episode();
   }
   /// @brief Records the teacher's actions, then acts.
   /// @param decision The step's inputs.
@@ -60,6 +62,7 @@ class DemonstrationRecorder final : public Controller {
       if (decision.allowed(r)[static_cast<std::size_t>(labels_[r])] != 0) {
         sink_.add(r, decision.observation(r), decision.allowed(r), labels_[r]);
       } else {
+        sink_.add_unlabelled(r, decision.observation(r), decision.allowed(r));  // a recurrent student still sees it
         ++unlearnable_;
       }
     }
@@ -169,7 +172,7 @@ void dagger(const std::vector<BasicWorld<Reward>>& worlds, ppo::Actors& student,
                                            report.teacher_share, options.episodes, root.child(k + 1).seed(), pool,
                                            student.spaces());
     all.append(round.demonstrations);
-    report.samples = all.size();
+    report.samples = all.labelled();
     report.unlearnable = round.unlearnable;
     report.success_rate = round.episodes.success_rate;
     report.mean_steps = round.episodes.mean_steps;

@@ -33,9 +33,12 @@ class PolicyController final : public Controller {
   /// @return "policy" (greedy) or "policy-sampled".
   [[nodiscard]] std::string name() const override { return greedy_ ? "policy" : "policy-sampled"; }
 
-  /// @brief Reseeds the sampling.
+  /// @brief Reseeds the sampling and starts the policy's episode (a recurrent one forgets).
   /// @param seed The episode's controller seed.
-  void reset(std::uint64_t seed) override { rng_.reseed(seed); }
+  void reset(std::uint64_t seed) override {
+    rng_.reseed(seed);
+    policy_.begin_episode();
+  }
 
   /// @brief One action per robot from its own observation and mask.
   /// @param decision The observations and masks (the world state is not read).

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The recurrent-actor study of docs/results.md, on the paper recipe (the paper's observation,
+# knowledge mask, a fresh generated map every episode):
+#   - paper-recurrent and paper: PPO with the size's budget, a GRU actor (`--set
+#     recurrent=64`, sequences of 16 steps) against a feed-forward one, the same seeds side by
+#     side (PPO_SEEDS, default 2);
+#   - paper-imitate-recurrent: DAgger from the greedy planner (12 rounds of 64 episodes, no
+#     PPO) into a GRU student (IMITATE_SEEDS, default 5; the feed-forward student is the
+#     paper-imitate recipe of scripts/generalisation.sh);
+#   - best-recurrent and best: the best recipe (the next-step plan and shared shapes added),
+#     PPO, GRU against feed-forward (PPO_SEEDS).
+# RECIPES picks some (default: paper-recurrent paper paper-imitate-recurrent).
+# Every run is evaluated on the validation maps and on 20 freshly generated maps no run has
+# seen (seeds 1001 to 1020), 20 episodes per map, through `smorphi compare` (which reuses
+# finished runs, so an interrupted study continues).
+#
+#   scripts/recurrent.sh [RUNS_DIR] [SIZE...]     (default runs/recurrent, 13)
+#   RECIPES=paper-imitate-recurrent scripts/recurrent.sh runs/recurrent 16 18 20
+#
+# Environment: PPO_SEEDS, IMITATE_SEEDS, THREADS (runs trained at once, default 2). Expects
+# build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-runs/recurrent}
+shift || true
+sizes=("$@")
+if ((${#sizes[@]} == 0)); then sizes=(13); fi
+ppo_seeds=${PPO_SEEDS:-2}
+imitate_seeds=${IMITATE_SEEDS:-5}
+read -r -a recipes <<< "${RECIPES:-paper-recurrent paper paper-imitate-recurrent}"
+threads=${THREADS:-2}
+smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
+
+mkdir -p "$runs"
+for size in "${sizes[@]}"; do
+  case $size in
+    13) agents=2 steps=3000000 ;;
+    16) agents=3 steps=2000000 ;;
+    18) agents=4 steps=1500000 ;;
+    20) agents=5 steps=1000000 ;;
+    *) echo "recurrent: no recipe for size $size" >&2; exit 1 ;;
+  esac
+  for recipe in "${recipes[@]}"; do
+    case $recipe in
+      paper-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --set recurrent=64) ;;
+      paper) flags=(--seeds "$ppo_seeds" --steps "$steps") ;;
+      paper-imitate-recurrent)
+        flags=(--seeds "$imitate_seeds" --imitate 12 --imitate-episodes 64 --steps 0 --set recurrent=64) ;;
+      best-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes --set recurrent=64) ;;
+      best) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes) ;;
+      *) echo "recurrent: unknown recipe $recipe" >&2; exit 1 ;;
+    esac
+    name=$recipe$size
+    for maps in validation generated:1001:20; do
+      "$smorphi" compare --size "$size" --agents "$agents" --algos mappo "${flags[@]}" --generated --mask \
+        --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" \
+        --runs "$runs/$name" --out "$runs/$name/eval-${maps%%:*}" > "$runs/$name-eval-${maps%%:*}.txt"
+    done
+    echo "recurrent: $name done"
+  done
+done
