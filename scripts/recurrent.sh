@@ -10,12 +10,12 @@
 #   - best-recurrent and best: the best recipe (the next-step plan and shared shapes added),
 #     PPO, GRU against feed-forward (PPO_SEEDS).
 # RECIPES picks some (default: paper-recurrent paper paper-imitate-recurrent).
-# Every run is evaluated on the validation maps and on 20 freshly generated maps no run has
-# seen (seeds 1001 to 1020), 20 episodes per map, through `smorphi compare` (which reuses
-# finished runs, so an interrupted study continues).
+# Every run is evaluated on the test maps (reporting only), the validation maps and 20
+# freshly generated maps no run has seen (seeds 1001 to 1020), 20 episodes per map, through
+# `smorphi compare` (which reuses finished runs, so an interrupted study continues).
 #
 #   scripts/recurrent.sh [RUNS_DIR] [SIZE...]     (default runs/recurrent, 13)
-#   RECIPES=paper-imitate-recurrent scripts/recurrent.sh runs/recurrent 16 18 20
+#   IMITATE_SEEDS=2 RECIPES=paper-imitate-recurrent scripts/recurrent.sh runs/recurrent 16 18 20
 #
 # Environment: PPO_SEEDS, IMITATE_SEEDS, THREADS (runs trained at once, default 2). Expects
 # build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
@@ -51,7 +51,7 @@ for size in "${sizes[@]}"; do
       *) echo "recurrent: unknown recipe $recipe" >&2; exit 1 ;;
     esac
     name=$recipe$size
-    for maps in validation generated:1001:20; do
+    for maps in test validation generated:1001:20; do
       "$smorphi" compare --size "$size" --agents "$agents" --algos mappo "${flags[@]}" --generated --mask \
         --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" \
         --runs "$runs/$name" --out "$runs/$name/eval-${maps%%:*}" > "$runs/$name-eval-${maps%%:*}.txt"

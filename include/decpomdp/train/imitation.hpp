@@ -253,26 +253,47 @@ class Imitation {
           auto dlogits = nn::output_gradient(workspace_);
           const float weight = -1.0f / static_cast<float>(m);
           for (std::size_t j = 0; j < m; ++j) {
-            const std::size_t i = order[start + j];
             const auto col = static_cast<Eigen::Index>(j);
-            const std::span<const float> z(logits.col(col).data(), width);
-            nn::masked_log_softmax<float>(z, demos.mask(i), log_probs_);
-            const int action = demos.action(i);
-            if (last) {
-              report.loss -= log_probs_[static_cast<std::size_t>(action)];
-              report.accuracy += nn::greedy<float>(z, demos.mask(i)) == action ? 1.0 : 0.0;
-            }
-            nn::log_prob_entropy_gradient<float>(log_probs_, demos.mask(i), action, weight, 0.0f,
-                                                 std::span<float>(dlogits.col(col).data(), width));
+            learn_label(demos, order[start + j], logits.col(col), dlogits.col(col), weight, last, report);
           }
-          grad.setZero();
-          nn::backward(net, inputs_.leftCols(static_cast<Eigen::Index>(m)), workspace_, grad);
-          nn::clip_by_global_norm(grad, config.max_grad_norm);
-          nn::adam_step(adam, adam_[g], net.parameters, grad);
-          ++report.gradient_steps;
+          learning_step(g, inputs_.leftCols(static_cast<Eigen::Index>(m)), net, adam, config, grad, report);
         }
       }
     }
+    return finished(report);
+  }
+
+ private:
+  // Sample i's cross-entropy gradient (times weight) into dlogits; the last epoch also
+  // counts its loss and whether the greedy action is the teacher's.
+  template <class Logits, class Gradient>
+  void learn_label(const Demonstrations& demos, std::size_t i, const Logits& logits, Gradient dlogits, float weight,
+                   bool last, ImitationReport& report) {
+    const std::size_t width = demos.spaces().action_width;
+    const std::span<const float> z(logits.data(), width);
+    nn::masked_log_softmax<float>(z, demos.mask(i), log_probs_);
+    const int action = demos.action(i);
+    if (last) {
+      report.loss -= log_probs_[static_cast<std::size_t>(action)];
+      report.accuracy += nn::greedy<float>(z, demos.mask(i)) == action ? 1.0 : 0.0;
+    }
+    nn::log_prob_entropy_gradient<float>(log_probs_, demos.mask(i), action, weight, 0.0f,
+                                         std::span<float>(dlogits.data(), width));
+  }
+
+  // Backpropagates the last forward pass of group g's network, clips and takes an Adam step.
+  void learning_step(std::size_t g, const Eigen::Ref<const nn::Matrix<float>>& inputs, nn::Mlp<float>& net,
+                     const nn::AdamConfig& adam, const ImitationConfig& config, nn::Vector<float>& grad,
+                     ImitationReport& report) {
+    grad.setZero();
+    nn::backward(net, inputs, workspace_, grad);
+    nn::clip_by_global_norm(grad, config.max_grad_norm);
+    nn::adam_step(adam, adam_[g], net.parameters, grad);
+    ++report.gradient_steps;
+  }
+
+  // The report with the last epoch's sums turned into means.
+  static ImitationReport finished(ImitationReport report) {
     if (report.samples > 0) {
       report.loss /= static_cast<double>(report.samples);
       report.accuracy /= static_cast<double>(report.samples);
@@ -280,7 +301,6 @@ class Imitation {
     return report;
   }
 
- private:
   // Steps [first, first + length) of one agent's episode (indices into its samples).
   struct Sequence {
     std::size_t episode = 0;
@@ -383,29 +403,14 @@ class Imitation {
               const int action = demos.action(i);
               if (action < 0) continue;
               const auto col = static_cast<Eigen::Index>(t * B + s);
-              const std::span<const float> z(logits.col(col).data(), width);
-              nn::masked_log_softmax<float>(z, demos.mask(i), log_probs_);
-              if (last) {
-                report.loss -= log_probs_[static_cast<std::size_t>(action)];
-                report.accuracy += nn::greedy<float>(z, demos.mask(i)) == action ? 1.0 : 0.0;
-              }
-              nn::log_prob_entropy_gradient<float>(log_probs_, demos.mask(i), action, weight, 0.0f,
-                                                   std::span<float>(dlogits.col(col).data(), width));
+              learn_label(demos, i, logits.col(col), dlogits.col(col), weight, last, report);
             }
           }
-          grad.setZero();
-          nn::backward(net, inputs_.leftCols(n), workspace_, grad);
-          nn::clip_by_global_norm(grad, config.max_grad_norm);
-          nn::adam_step(adam, adam_[g], net.parameters, grad);
-          ++report.gradient_steps;
+          learning_step(g, inputs_.leftCols(n), net, adam, config, grad, report);
         }
       }
     }
-    if (report.samples > 0) {
-      report.loss /= static_cast<double>(report.samples);
-      report.accuracy /= static_cast<double>(report.samples);
-    }
-    return report;
+    return finished(report);
   }
 
   // The state entering each sequence under the current network: every episode from a zero
