@@ -61,6 +61,7 @@ if(DECPOMDP_ARCH AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set(_decpomdp_arch "${DECPOMDP_ARCH}")
 endif()
 add_library(decpomdp_program_options INTERFACE)
+target_include_directories(decpomdp_program_options INTERFACE ${PROJECT_SOURCE_DIR}/tools)  # what the programs share
 target_compile_options(decpomdp_program_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   $<$<BOOL:${DECPOMDP_WERROR}>:-Werror>
@@ -86,9 +87,11 @@ add_subdirectory(plugins/smorphi)
 install(TARGETS decpomdp EXPORT decpomdpTargets)
 install(DIRECTORY include/decpomdp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT decpomdpTargets NAMESPACE decpomdp:: DESTINATION ${CMAKE_INSTALL_DATADIR}/decpomdp/cmake)
+set(DECPOMDP_INSTALL_SMORPHI_MAPS ${CMAKE_INSTALL_DATADIR}/decpomdp/smorphi/maps)
 configure_package_config_file(cmake/decpomdpConfig.cmake.in
   ${PROJECT_BINARY_DIR}/decpomdpConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/decpomdp/cmake)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/decpomdp/cmake
+  PATH_VARS DECPOMDP_INSTALL_SMORPHI_MAPS)
 # Header-only: the package is usable from any architecture.
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/decpomdpConfigVersion.cmake
   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)

@@ -30,6 +30,7 @@
 #include <decpomdp/model.hpp>
 
 #include "train.hpp"
+#include "whole_number.hpp"
 
 namespace {
 
@@ -261,13 +262,17 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "jesp"}))
       ->capture_default_str();
   solve_cmd->add_option("--restarts", solve_args.restarts, "JESP restarts (for exact: the first lower bound)")
-      ->capture_default_str();
-  solve_cmd->add_option("--seed", solve_args.seed, "Seed of the JESP starting policies")->capture_default_str();
+      ->capture_default_str()
+      ->check(decpomdp_tools::whole_number(false));
+  solve_cmd->add_option("--seed", solve_args.seed, "Seed of the JESP starting policies")
+      ->capture_default_str()
+      ->check(decpomdp_tools::whole_number(false));
   CLI::Option* solve_discount_opt =
       solve_cmd->add_option("--discount", solve_discount, "Discount instead of the file's")->check(CLI::Range(0.0, 1.0));
   solve_cmd->add_option("--max-evaluations", solve_args.max_evaluations,
                         "Exact: stop after this many bound computations, then print the best policy and an upper bound (0: no limit)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(decpomdp_tools::whole_number(false));
   solve_cmd->add_flag("--json", solve_args.json, "Print JSON (keys value, method, horizon, policies, ...)");
 
   std::string eval_file;
@@ -297,10 +302,13 @@ int main(int argc, char** argv) {
                         "What an agent observes: last (its last observation and the step) or history (its whole observation history)")
       ->check(CLI::IsMember({"last", "history"}))
       ->capture_default_str();
-  train_cmd->add_option("--steps", train_args.steps, "Training budget in joint steps")->capture_default_str();
-  train_cmd->add_option("--seed", train_args.seed, "Run seed")->capture_default_str();
+  train_cmd->add_option("--steps", train_args.steps, "Training budget in joint steps")
+      ->capture_default_str()
+      ->check(decpomdp_tools::whole_number(false));
+  train_cmd->add_option("--seed", train_args.seed, "Run seed")->capture_default_str()->check(decpomdp_tools::whole_number(false));
   train_cmd->add_option("--threads", train_args.threads, "Worker threads (results do not depend on them)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(decpomdp_tools::whole_number(true));
   train_cmd->add_option("--preset", train_args.preset, "Hyperparameter preset: default or paper_table2")
       ->capture_default_str();
   train_cmd->add_option("--set", train_args.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");

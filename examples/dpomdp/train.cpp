@@ -181,6 +181,10 @@ int train(const TrainArgs& a) {
   if (a.memory == "history") run(HistoryEnv(env));
   else if (a.memory == "last") run(env);
   else throw std::invalid_argument("--memory must be last or history, got " + a.memory);
+  if (summary.status == "interrupted") {
+    std::cerr << "dpomdp: training interrupted after " << summary.timesteps << " timesteps; nothing evaluated\n";
+    return 130;
+  }
   const double train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double value = dm::evaluate(*model, learned, a.horizon, discount);
   std::optional<dm::Solution> best;

@@ -29,5 +29,8 @@ endif()
 # Training front ends of the `smorphi` program.
 if(DECPOMDP_BUILD_TOOLS)
   target_sources(smorphi PRIVATE tools/train_command.cpp tools/compare_command.cpp)
-  target_compile_definitions(smorphi PRIVATE DECPOMDP_SMORPHI_MAPS="${DECPOMDP_SMORPHI_MAPS_DIR}")
+  # An installed program finds the installed maps relative to itself (the prefix may move).
+  file(RELATIVE_PATH _installed_maps ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/decpomdp/smorphi/maps)
+  target_compile_definitions(smorphi PRIVATE DECPOMDP_SMORPHI_MAPS="${DECPOMDP_SMORPHI_MAPS_DIR}"
+    DECPOMDP_SMORPHI_INSTALLED_MAPS="${_installed_maps}")
 endif()

@@ -16,3 +16,11 @@ add_test(NAME install:find_package_consumer
 set_tests_properties(install:find_package_consumer PROPERTIES
   FIXTURES_REQUIRED installed_package
   PASS_REGULAR_EXPRESSION "consumer: decpomdp [0-9]+\\.[0-9]+\\.[0-9]+ ok")
+
+# The installed smorphi program finds the installed maps, not the source tree's.
+if(TARGET smorphi)
+  add_test(NAME install:smorphi_finds_installed_maps COMMAND ${_prefix}/bin/smorphi train --help)
+  set_tests_properties(install:smorphi_finds_installed_maps PROPERTIES
+    FIXTURES_REQUIRED installed_package
+    PASS_REGULAR_EXPRESSION "--maps-dir TEXT=${_prefix}/share/decpomdp/smorphi/maps\n")
+endif()

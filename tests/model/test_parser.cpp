@@ -406,7 +406,20 @@ TEST_CASE("Models too large to hold are refused with an error", "[model][parser]
   lines[4] = "start: 0";
   lines.erase(lines.begin() + 5);
   ParseError e = error_of(join(lines));
-  CHECK_THAT(e.message(), Catch::Contains("too large to hold explicitly"));
+  CHECK_THAT(e.message(), Catch::Contains("too many states (100000)"));
+  CHECK(e.line() == 4);
+  // Each count is checked against what it implies before anything of that size is
+  // allocated: a count of states, of agents (each needs two lines), of one agent's actions
+  // (times the states squared), of observations (times the states and joint actions).
+  CHECK_THAT(error_of(with_line(4, "states: 100000000")).message(), Catch::Contains("too many states (100000000)"));
+  CHECK_THAT(error_of(with_line(1, "agents: 100000000")).message(),
+             Catch::Contains("too many agents (100000000): the file has 17 lines"));
+  CHECK_THAT(error_of(with_line(9, "40000000")).message(), Catch::Contains("too many actions of agent 1 (40000000)"));
+  e = error_of(with_line(11, "20000000"));
+  CHECK_THAT(e.message(), Catch::Contains("too many observations of agent 0 (20000000)"));
+  CHECK(e.line() == 11);
+  CHECK(e.column() == 1);
+  CHECK_THAT(error_of(with_line(8, "10000000")).message(), Catch::Contains("too large to hold explicitly"));
   decpomdp::model::ParseOptions tight;
   tight.max_entries = 10;
   try {

@@ -39,7 +39,7 @@ decpomdp_add_program_test(smorphi_cli:maps_generate
   EXPECT "wrote [^\n]*generated_16.map: 16x16")
 decpomdp_add_program_test(smorphi_cli:maps_generate_bad_size EXPECT_FAILURE
   COMMAND ${_smorphi} maps generate --size 5 --seed 4 --out ${CMAKE_CURRENT_BINARY_DIR}/bad.map
-  EXPECT "size must be in 11..64")
+  EXPECT "^smorphi: error: --size: Value 5 not in range 11 to 64 \\(see --help\\)\n$")
 decpomdp_add_program_test(smorphi_cli:eval_greedy_json
   COMMAND ${_smorphi} eval --map ${_maps}/train/13_1.map --agents 2 --planner greedy --episodes 2 --seed 1 --json
   EXPECT "\"episodes\":\\[\\{\"steps\":[0-9]+,\"coverage\":100\\.0,\"return\":${_number},\"terminated\":true\\},\\{[^]]*\\],\"mean_coverage\":100\\.0,\"mean_steps\":${_number},\"success_rate\":1\\.0")

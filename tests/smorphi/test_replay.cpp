@@ -303,18 +303,57 @@ TEST_CASE("Greedy episodes replay exactly from their traces", "[smorphi][replay]
   CHECK(play_and_replay("train/20_2.map", 5, greedy, 6, 1, std::nullopt) > 0);
 }
 
+namespace {
+
+// The reader's error for a trace text, or empty if it reads.
+std::string trace_error(const std::string& text) {
+  std::istringstream in(text);
+  try {
+    (void)sm::parse_trace(in, "t.jsonl");
+  } catch (const sm::TraceError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+}  // namespace
+
 TEST_CASE("A malformed trace is refused with its file and line", "[smorphi][replay]") {
-  const auto error_of = [](const std::string& text) {
-    std::istringstream in(text);
-    try {
-      (void)sm::parse_trace(in, "t.jsonl");
-    } catch (const sm::TraceError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  const auto error_of = trace_error;
   CHECK(error_of("").rfind("t.jsonl:1: the trace ends before its 'end' line", 0) == 0);
   CHECK(error_of("{\"type\":\"reset\"}\n").rfind("t.jsonl:1: the first line must be the header", 0) == 0);
   CHECK(error_of("not json\n").rfind("t.jsonl:1: not valid JSON", 0) == 0);
   CHECK(error_of("{\"type\":\"header\",\"format\":\"other\"}\n").rfind("t.jsonl:1: unknown trace format", 0) == 0);
+}
+
+TEST_CASE("A trace's numbers, cells and end line are checked against its header", "[smorphi][replay]") {
+  const std::string header = std::string("{\"type\":\"header\",\"format\":\"") + sm::trace_format +
+                             "\",\"width\":3,\"height\":2,\"rows\":[\"...\",\"..@\"],\"agents\":1,\"seed\":7,"
+                             "\"max_steps\":10,\"coverable\":5,\"narrow\":[]}";
+  const std::string reset = R"({"type":"reset","robots":[{"shape":"O","cells":[[0,0]]}],"dynamic":[],"covered":1,"coverage":20})";
+  const std::string step =
+      R"({"type":"step","t":1,"actions":[2],"legal":[true],"rewards":[1.5],"robots":[{"shape":"O","cells":[[1,0]]}],"dynamic":[[0,1]],"covered":2,"coverage":40})";
+  const std::string end = R"({"type":"end","steps":1,"coverage":40,"terminated":false,"truncated":true,"return":1.5})";
+  const auto error_of = [&](const std::string& from, const std::string& to) {
+    std::string text = header + "\n" + reset + "\n" + step + "\n" + end + "\n";
+    if (!from.empty()) {
+      const std::size_t at = text.find(from);
+      REQUIRE(at != std::string::npos);
+      text.replace(at, from.size(), to);
+    }
+    return trace_error(text);
+  };
+  REQUIRE(error_of("", "").empty());
+  CHECK(error_of("\"width\":3", "\"width\":1e30") == "t.jsonl:1: 'width' must be a whole number from 1 to 1024, found 1e+30");
+  CHECK(error_of("\"width\":3", "\"width\":13.9").rfind("t.jsonl:1: 'width' must be a whole number", 0) == 0);
+  CHECK(error_of("\"agents\":1", "\"agents\":-1").rfind("t.jsonl:1: 'agents' must be a whole number from 1 to 64", 0) == 0);
+  CHECK(error_of("\"coverable\":5", "\"coverable\":7") == "t.jsonl:1: 'coverable' must be a whole number from 0 to 6, found 7");
+  CHECK(error_of("\"covered\":1", "\"covered\":-1") == "t.jsonl:2: 'covered' must be a whole number from 0 to 5, found -1");
+  CHECK(error_of("\"coverage\":20", "\"coverage\":120") == "t.jsonl:2: 'coverage' must be a percentage from 0 to 100");
+  CHECK(error_of("[[0,0]]", "[[3,0]]") == "t.jsonl:2: cell [3,0] lies off the 3x2 map");
+  CHECK(error_of("[[0,1]]", "[[0,-1]]") == "t.jsonl:3: cell [0,-1] lies off the 3x2 map");
+  CHECK(error_of("\"actions\":[2]", "\"actions\":[-2]").rfind("t.jsonl:3: an action must be a whole number", 0) == 0);
+  CHECK(error_of("\"steps\":1", "\"steps\":2") == "t.jsonl:4: the end line says 2 steps, the trace has 1");
+  CHECK(error_of("\"steps\":1,\"coverage\":40", "\"steps\":1,\"coverage\":60").rfind(
+            "t.jsonl:4: the end line's coverage 60", 0) == 0);
 }

@@ -17,6 +17,25 @@ if(NOT _out MATCHES "status: completed\ntimesteps: 1024\n")
   message(FATAL_ERROR "the resumed run did not reach 1024 timesteps:\n${_out}")
 endif()
 
+# A resume in another world is refused before anything is written, naming what changed.
+execute_process(COMMAND ${SMORPHI} ${_common} --steps 2048 --window 5 --resume ${_run}
+  OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
+if(NOT _rc EQUAL 1 OR NOT _e MATCHES "^smorphi: error: --resume: .* was trained in another world \\(/window: 6 before, 5 now\\)")
+  message(FATAL_ERROR "a resume with another window was not refused (${_rc}): ${_o}${_e}")
+endif()
+
+# Ctrl-C (SIGINT) saves the run and exits with status 130, the summary naming the metrics.
+find_program(_timeout timeout)
+if(_timeout)
+  execute_process(COMMAND ${_timeout} --preserve-status -s INT 4 ${SMORPHI} train --size 13 --agents 2 --seed 3
+    --threads 2 --eval-interval 1 --eval-episodes 1 --set num_envs=2 --set batch_size=256 --set minibatch_size=128
+    --set epochs=1 --set hidden_sizes=16 --quiet --steps 1000000000 --out ${WORK}/interrupted
+    OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
+  if(NOT _rc EQUAL 130 OR NOT _o MATCHES "status: interrupted\n.*last evaluation: greedy coverage [1-9][0-9]*[.][0-9]+ %.*best evaluation: sampled coverage")
+    message(FATAL_ERROR "an interrupted run: status ${_rc}, ${_o}${_e}")
+  endif()
+endif()
+
 # A folder that holds a run is never trained over without --overwrite.
 execute_process(COMMAND ${SMORPHI} ${_common} --steps 512 OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
 if(_rc EQUAL 0 OR NOT _e MATCHES "already holds a training run")

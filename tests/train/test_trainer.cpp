@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -193,6 +194,18 @@ TEST_CASE("Damaged or mismatched checkpoints are clear errors", "[train]") {
   SECTION("another seed") {
     CHECK_THROWS_WITH(goals_trainer(small_options(dir, 9)).resume(dir), Catch::Contains("seed 1"));
   }
+  SECTION("other evaluation options") {
+    auto o = small_options(dir);
+    o.eval_episodes = 4;
+    CHECK_THROWS_WITH(goals_trainer(o).resume(dir),
+                      Catch::Contains("other training options (/eval_episodes: 3 before, 4 now)"));
+  }
+  SECTION("another description of the environments") {
+    auto trainer = goals_trainer(small_options(dir));
+    trainer.describe_environment({{"mask", "oracle"}});
+    CHECK_THROWS_WITH(trainer.resume(dir),
+                      Catch::Contains("other environment settings (the value: null before") && Catch::Contains("oracle"));
+  }
   SECTION("another number of environments") {
     auto c = small_config();
     c.num_envs = 3;
@@ -296,4 +309,51 @@ TEST_CASE("The Trainer checks its environments", "[train]") {
   const std::vector<tasks::Goals> two{tasks::Goals{}, longer};
   CHECK(train::replicate(two, 5).size() == 5);
   CHECK(train::replicate(two, 5)[3].length == 9);
+}
+
+TEST_CASE("The best evaluation follows the given order and policy-best.ckpt holds its policy", "[train]") {
+  const fs::path dir = fresh_dir("best");
+  auto trainer = goals_trainer(small_options(dir));
+  // The lowest greedy return: an order the default would never pick.
+  trainer.rank_evaluations_by([](const train::EvaluationResult& e, const train::EvaluationResult& best) {
+    return e.greedy.mean_return < best.greedy.mean_return;
+  });
+  std::vector<std::pair<double, std::string>> evaluations;  // (greedy return, policy file) per evaluation
+  train::TrainerCallbacks callbacks;
+  callbacks.on_iteration = [&](const decpomdp::ppo::IterationReport& r, const train::EvaluationResult* e) {
+    if (e == nullptr) return;
+    const fs::path file = dir / ("policy-at-" + std::to_string(r.iteration) + ".ckpt");
+    trainer.policy().save(file);
+    evaluations.emplace_back(e->greedy.mean_return, read_text(file));
+  };
+  const train::Summary s = trainer.run(Budget{full}, callbacks);
+  REQUIRE(evaluations.size() == 4);
+  const auto lowest = std::min_element(evaluations.begin(), evaluations.end());
+  REQUIRE(s.best);
+  CHECK(s.best->greedy.mean_return == lowest->first);
+  CHECK(s.best_iteration == 2 * static_cast<std::uint64_t>(lowest - evaluations.begin() + 1));
+  CHECK(read_text(dir / "policy-best.ckpt") == lowest->second);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("A run of no iterations evaluates its starting policy once", "[train]") {
+  const fs::path dir = fresh_dir("no_iterations");
+  auto trainer = goals_trainer(small_options(dir));
+  const train::Summary s = trainer.run(Budget{0});
+  REQUIRE(s.evaluation);
+  CHECK(s.evaluation_iteration == 0);
+  CHECK(s.evaluation->greedy.episodes == 6);
+  REQUIRE(s.best);
+  CHECK(fs::exists(dir / "policy-best.ckpt"));
+  // An evaluation recorded before run() is the one of iteration 0: run() does not repeat it.
+  const fs::path again = fresh_dir("recorded");
+  auto recorded = goals_trainer(small_options(again));
+  const train::EvaluationResult e = recorded.record_evaluation();
+  CHECK(fs::exists(again / "policy-best.ckpt"));
+  const train::Summary r = recorded.run(Budget{0});
+  REQUIRE(r.evaluation);
+  CHECK(r.evaluation->greedy.mean_return == e.greedy.mean_return);
+  CHECK(r.evaluation->greedy.mean_return == s.evaluation->greedy.mean_return);
+  fs::remove_all(dir);
+  fs::remove_all(again);
 }

@@ -404,9 +404,11 @@ class DpomdpParser {
     return {t.begin() + static_cast<std::ptrdiff_t>(k + 1), t.end()};
   }
 
-  // A count or a list of names (states, or one agent's actions or observations).
+  // A count or a list of names (states, or one agent's actions or observations). A count
+  // above @p limit is refused before anything is allocated; @p why says what it bounds.
   std::vector<std::string> count_or_names(const SourceLine& line, const std::vector<Token>& tokens,
-                                          const std::string& noun, const std::string& owner) {
+                                          const std::string& noun, const std::string& owner, double limit,
+                                          const std::string& why) {
     if (tokens.empty()) fail_at_end(line, "expected the number of " + noun + "s" + owner + " or a list of their names");
     if (tokens[0].kind == Token::Kind::number) {
       if (!tokens[0].is_index || tokens[0].value < 1.0) {
@@ -417,8 +419,8 @@ class DpomdpParser {
         fail(line, tokens[1], "expected only the number of " + noun + "s" + owner + ", found " + describe(tokens[1]) +
                                   " after it (give either a count or names)");
       }
-      if (tokens[0].value > static_cast<double>(options_.max_entries)) {
-        fail(line, tokens[0], "too many " + noun + "s" + owner + " (" + std::string(tokens[0].text) + ")");
+      if (tokens[0].value > std::floor(limit)) {
+        fail(line, tokens[0], "too many " + noun + "s" + owner + " (" + std::string(tokens[0].text) + "): " + why);
       }
       return std::vector<std::string>(static_cast<std::size_t>(tokens[0].value));
     }
@@ -443,7 +445,10 @@ class DpomdpParser {
     {
       const std::vector<Token> rest = header_line("agents");
       const SourceLine line = header_line_;
-      agents_ = count_or_names(line, rest, "agent", "");
+      // Each agent needs a line of actions and one of observations.
+      const std::size_t lines = lines_.size() - (lines_.back().empty() ? 1 : 0);  // after a final newline
+      agents_ = count_or_names(line, rest, "agent", "", static_cast<double>(lines),
+                               "the file has " + std::to_string(lines) + " lines, each agent needs two");
     }
     {
       const std::vector<Token> rest = header_line("discount");
@@ -469,11 +474,28 @@ class DpomdpParser {
     {
       const std::vector<Token> rest = header_line("states");
       const SourceLine line = header_line_;
-      states_ = count_or_names(line, rest, "state", "");
+      states_ = count_or_names(line, rest, "state", "", std::sqrt(static_cast<double>(options_.max_entries)),
+                               "the transition probabilities alone would be more than " + entries_limit());
     }
     read_start();
     read_agent_lists("actions", "action", actions_);
     read_agent_lists("observations", "observation", observations_);
+  }
+
+  [[nodiscard]] std::string entries_limit() const {
+    return "ParseOptions::max_entries = " + std::to_string(options_.max_entries) + " entries";
+  }
+
+  // The most entries that the next count of actions or observations may multiply: the
+  // transitions (|S|^2 per joint action) for actions, the observations (|S| per joint action
+  // and joint observation) for observations, with the counts read so far.
+  [[nodiscard]] double count_limit(const std::vector<std::vector<std::string>>& read, bool actions) const {
+    double per_unit = static_cast<double>(states_.size()) * (actions ? static_cast<double>(states_.size()) : 1.0);
+    for (const auto& a : actions ? read : actions_) per_unit *= static_cast<double>(a.size());
+    if (!actions) {
+      for (const auto& o : read) per_unit *= static_cast<double>(o.size());
+    }
+    return static_cast<double>(options_.max_entries) / per_unit;
   }
 
   void read_start() {
@@ -529,7 +551,8 @@ class DpomdpParser {
     out.clear();
     if (!rest.empty()) {  // the first agent's list on the same line
       SourceLine line = header_line_;
-      out.push_back(count_or_names(line, rest, noun, " of agent 0"));
+      out.push_back(count_or_names(line, rest, noun, " of agent 0", count_limit(out, noun == "action"),
+                                   "the model would hold more than " + entries_limit()));
     }
     while (out.size() < n) {
       const std::string owner = " of agent " + std::to_string(out.size());
@@ -542,7 +565,8 @@ class DpomdpParser {
                                            std::to_string(n) + " lines)");
         }
       }
-      out.push_back(count_or_names(*line, line->tokens, noun, owner));
+      out.push_back(count_or_names(*line, line->tokens, noun, owner, count_limit(out, noun == "action"),
+                                   "the model would hold more than " + entries_limit()));
     }
   }
 

@@ -14,10 +14,11 @@
 /// (truncated backpropagation through time).
 #pragma once
 
-#include <cstddef>
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -46,37 +47,21 @@ struct GruBlocks {
 }
 
 /// @brief The GRU blocks of a flat vector, starting at @p offset (w, u, bw, bu in this order).
-/// @tparam Scalar float or double.
+/// @tparam Element float or double, const for read-only views.
 /// @param data The flat vector's data.
 /// @param offset Where the GRU starts.
 /// @param inputs I.
 /// @param hidden H.
-/// @return Writable views.
-template <class Scalar>
-[[nodiscard]] GruBlocks<Eigen::Map<Matrix<Scalar>>, Eigen::Map<Vector<Scalar>>> gru_blocks(Scalar* data,
-                                                                                           std::size_t offset,
-                                                                                           std::size_t inputs,
-                                                                                           std::size_t hidden) {
+/// @return Views, writable unless @p Element is const.
+template <class Element>
+[[nodiscard]] auto gru_blocks(Element* data, std::size_t offset, std::size_t inputs, std::size_t hidden) {
+  using Scalar = std::remove_const_t<Element>;
+  using MatrixView = Eigen::Map<std::conditional_t<std::is_const_v<Element>, const Matrix<Scalar>, Matrix<Scalar>>>;
+  using VectorView = Eigen::Map<std::conditional_t<std::is_const_v<Element>, const Vector<Scalar>, Vector<Scalar>>>;
   const auto g = static_cast<Eigen::Index>(3 * hidden), i = static_cast<Eigen::Index>(inputs),
              h = static_cast<Eigen::Index>(hidden);
-  Scalar* at = data + offset;
-  return {{at, g, i}, {at + g * i, g, h}, {at + g * (i + h), g}, {at + g * (i + h) + g, g}};
-}
-
-/// @brief Read-only GRU blocks of a flat vector.
-/// @tparam Scalar float or double.
-/// @param data The flat vector's data.
-/// @param offset Where the GRU starts.
-/// @param inputs I.
-/// @param hidden H.
-/// @return Read-only views.
-template <class Scalar>
-[[nodiscard]] GruBlocks<Eigen::Map<const Matrix<Scalar>>, Eigen::Map<const Vector<Scalar>>> gru_blocks(
-    const Scalar* data, std::size_t offset, std::size_t inputs, std::size_t hidden) {
-  const auto g = static_cast<Eigen::Index>(3 * hidden), i = static_cast<Eigen::Index>(inputs),
-             h = static_cast<Eigen::Index>(hidden);
-  const Scalar* at = data + offset;
-  return {{at, g, i}, {at + g * i, g, h}, {at + g * (i + h), g}, {at + g * (i + h) + g, g}};
+  Element* at = data + offset;
+  return GruBlocks<MatrixView, VectorView>{{at, g, i}, {at + g * i, g, h}, {at + g * (i + h), g}, {at + g * (i + h) + g, g}};
 }
 
 /// @brief What a GRU pass keeps for its backward pass, sized once for the most columns.

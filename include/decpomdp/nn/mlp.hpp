@@ -229,13 +229,13 @@ struct Mlp {
   /// @param flat Parameters, gradients or moments.
   /// @return Writable views.
   [[nodiscard]] auto gru(Vector<Scalar>& flat) const {
-    return gru_blocks<Scalar>(flat.data(), layout.gru, spec.gru_inputs(), spec.recurrent);
+    return gru_blocks(flat.data(), layout.gru, spec.gru_inputs(), spec.recurrent);
   }
   /// @brief The GRU's blocks (requires `spec.recurrent > 0`).
   /// @param flat Parameters, gradients or moments.
   /// @return Read-only views.
   [[nodiscard]] auto gru(const Vector<Scalar>& flat) const {
-    return gru_blocks<Scalar>(flat.data(), layout.gru, spec.gru_inputs(), spec.recurrent);
+    return gru_blocks(flat.data(), layout.gru, spec.gru_inputs(), spec.recurrent);
   }
 };
 
@@ -365,9 +365,15 @@ void layer_norm_backward(const Mlp<Scalar>& net, MlpWorkspace<Scalar>& ws, Vecto
   }
 }
 
-}  // namespace detail
-
-namespace detail {
+// The input of hidden layer l in the last forward pass (the normalised input for l = 0
+// with input LayerNorm).
+template <class Scalar>
+Eigen::Ref<const Matrix<Scalar>> layer_input(const Mlp<Scalar>& net, const Eigen::Ref<const Matrix<Scalar>>& input,
+                                             const MlpWorkspace<Scalar>& ws, std::size_t l) {
+  if (l > 0) return ws.outputs[l - 1].leftCols(ws.batch);
+  if (net.spec.input_norm) return ws.norm_out.leftCols(ws.batch);
+  return input;
+}
 
 template <class Scalar>
 Columns<Scalar> forward(const Mlp<Scalar>& net, const Eigen::Ref<const Matrix<Scalar>>& input, MlpWorkspace<Scalar>& ws,
@@ -406,11 +412,7 @@ Columns<Scalar> forward(const Mlp<Scalar>& net, const Eigen::Ref<const Matrix<Sc
     layer_norm_forward<Scalar>(input, net.parameters.data() + net.layout.norm_gain,
                                net.parameters.data() + net.layout.norm_bias, ws);
   }
-  const auto features = [&](std::size_t l) -> Eigen::Ref<const Matrix<Scalar>> {  // the input of hidden layer l
-    if (l > 0) return ws.outputs[l - 1].leftCols(n);
-    if (net.spec.input_norm) return ws.norm_out.leftCols(n);
-    return input;
-  };
+  const auto features = [&](std::size_t l) { return layer_input(net, input, ws, l); };
   for (std::size_t l = 0; l < last; ++l) layer(l, features(l));
   if (recurrent) {
     gru_forward<Scalar>(net.gru(net.parameters), features(last), *initial, starts, ws.gru);
@@ -482,11 +484,7 @@ void backward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen::Ref<cons
   if (input_gradient != nullptr) input_gradient->resize(static_cast<Eigen::Index>(net.spec.inputs), n);
   // With LayerNorm the gradient first goes to the norm's output, else straight to the input.
   Matrix<Scalar>* const first_target = net.spec.input_norm ? &ws.norm_delta : input_gradient;
-  const auto features = [&](std::size_t l) -> Eigen::Ref<const Matrix<Scalar>> {  // the input of hidden layer l
-    if (l > 0) return ws.outputs[l - 1].leftCols(n);
-    if (net.spec.input_norm) return ws.norm_out.leftCols(n);
-    return input;
-  };
+  const auto features = [&](std::size_t l) { return detail::layer_input(net, input, ws, l); };
   for (std::size_t l = last + 1; l-- > 0;) {
     auto delta = ws.deltas[l].leftCols(n);
     if (l != last) activation_backward(net.spec.activation, delta, ws.outputs[l].leftCols(n));

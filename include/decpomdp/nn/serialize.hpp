@@ -28,6 +28,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <span>
 #include <stdexcept>
@@ -68,6 +69,44 @@ inline constexpr std::uint32_t archive_format_version = 1;
   return ~crc;
 }
 
+/// @brief How far a file write has got when write_observer() hears of it.
+enum class WriteStage : std::uint8_t {
+  temporary_written,  ///< the temporary file is on disk, not yet renamed over the target
+  completed,          ///< the target holds the new content (or the new row)
+};
+
+/// @brief A test seam: called at each stage of every file the library writes (atomic
+/// writes, and each row of a run's CSV logs), with the file's path. Empty unless set; the
+/// crash-safety tests set it to stop a forked process at a chosen write, as a kill would.
+/// @return The observer, which may be assigned.
+inline std::function<void(const std::filesystem::path&, WriteStage)>& write_observer() {
+  static std::function<void(const std::filesystem::path&, WriteStage)> observer;
+  return observer;
+}
+
+/// @brief Whether a file name is one of write_file_atomically()'s temporary files
+/// (`.NAME.tmp.PID`).
+/// @param name A file name without folder.
+/// @return true for such a name.
+[[nodiscard]] inline bool is_temporary_name(const std::string& name) {
+  const std::size_t tmp = name.rfind(".tmp.");
+  return name.size() > 1 && name.front() == '.' && tmp != std::string::npos && tmp > 1 &&
+         name.find_first_not_of("0123456789", tmp + 5) == std::string::npos && name.size() > tmp + 5;
+}
+
+/// @brief Deletes the temporary files that a process killed during write_file_atomically()
+/// left in a folder (only one process writes a run folder, so none of them is live).
+/// @param folder The folder (nothing happens if it does not exist).
+inline void remove_temporary_files(const std::filesystem::path& folder) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) return;
+  std::vector<std::filesystem::path> stale;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    if (entry.is_regular_file(ec) && is_temporary_name(entry.path().filename().string())) stale.push_back(entry.path());
+  }
+  for (const auto& p : stale) std::filesystem::remove(p, ec);
+}
+
 /// @brief Writes a file atomically: to a temporary file beside @p path, flushed to disk,
 /// then renamed over @p path (and the folder flushed), so readers and crashes see either
 /// the old content or the new, never a mix.
@@ -104,12 +143,14 @@ inline void write_file_atomically(const std::filesystem::path& path, std::span<c
     system_error("cannot flush to disk");
   }
   if (::close(fd) != 0) system_error("cannot close");
+  if (write_observer()) write_observer()(path, WriteStage::temporary_written);
   if (::rename(temp.c_str(), path.c_str()) != 0) system_error("cannot rename the temporary file into place");
   const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir >= 0) {
     ::fsync(dir);  // makes the rename durable; failure here cannot lose the file
     ::close(dir);
   }
+  if (write_observer()) write_observer()(path, WriteStage::completed);
 }
 
 /// @brief Named arrays and texts, serialised with a format version and checksums.

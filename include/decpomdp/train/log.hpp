@@ -9,10 +9,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <system_error>
 #include <vector>
+
+#include "decpomdp/nn/serialize.hpp"
 
 namespace decpomdp::train {
 
@@ -62,6 +65,8 @@ class CsvLog {
     }
     if (!out_) throw std::runtime_error(path.string() + ": cannot open for writing");
     out_.flush();
+    path_ = path;
+    if (nn::write_observer()) nn::write_observer()(path_, nn::WriteStage::completed);
   }
 
   /// @brief Whether the log is open.
@@ -78,7 +83,8 @@ class CsvLog {
     }
     out_ << join(cells) << '\n';
     out_.flush();
-    if (!out_) throw std::runtime_error("CsvLog: write error");
+    if (!out_) throw std::runtime_error(path_.string() + ": write error");
+    if (nn::write_observer()) nn::write_observer()(path_, nn::WriteStage::completed);
   }
 
  private:
@@ -91,13 +97,14 @@ class CsvLog {
     return line;
   }
   std::size_t columns_ = 0;
+  std::filesystem::path path_;
   std::ofstream out_;
 };
 
 /// @brief Copies a CSV file's header and the rows whose first column (an iteration number)
 /// is at most @p iteration; used when a run resumes from a checkpoint, so the file holds
 /// exactly the rows an uninterrupted run would have at that point. Incomplete last lines
-/// (from a crash) are dropped.
+/// (from a crash) are dropped; the file is replaced atomically, so a crash here loses no row.
 /// @param from The source file (if it does not exist, nothing is written).
 /// @param to The target (may be the same file).
 /// @param iteration The checkpoint's iteration.
@@ -128,9 +135,9 @@ inline bool keep_rows_until(const std::filesystem::path& from, const std::filesy
     }
   }
   if (kept.empty()) return false;
-  std::ofstream out(to, std::ios::trunc | std::ios::binary);
-  for (const std::string& line : kept) out << line << '\n';
-  if (!out) throw std::runtime_error(to.string() + ": cannot write");
+  std::string text;
+  for (const std::string& line : kept) text += line + '\n';
+  nn::write_file_atomically(to, std::as_bytes(std::span<const char>(text.data(), text.size())));
   return true;
 }
 

@@ -12,6 +12,12 @@
 /// | `summary.json` | status, totals, the latest and the best evaluation |
 /// | `checkpoints/iteration-<8 digits>.ckpt` | full state for an exact resume (the newest `keep_checkpoints`) |
 /// | `policy.ckpt` | the actors only, for deployment (train::Policy::load) |
+/// | `policy-best.ckpt` | the actors after the best evaluation so far (Trainer::rank_evaluations_by) |
+///
+/// Every file but the two logs is written atomically; the logs are appended a flushed row
+/// at a time and trimmed back to the checkpoint on resume, so a run killed at any moment
+/// and resumed writes the same files as an uninterrupted one (`timing.csv` and the wall
+/// times aside).
 #pragma once
 
 #include <chrono>
@@ -57,7 +63,7 @@ struct Summary {
   double wall_seconds = 0.0;              ///< training time, resumed sessions included
   std::optional<EvaluationResult> evaluation;  ///< the latest evaluation
   std::uint64_t evaluation_iteration = 0; ///< the iteration it followed
-  std::optional<EvaluationResult> best;   ///< the evaluation with the best greedy mean return
+  std::optional<EvaluationResult> best;   ///< the best evaluation (Trainer::rank_evaluations_by)
   std::uint64_t best_iteration = 0;       ///< the iteration it followed
   std::filesystem::path checkpoint;       ///< the last checkpoint written (empty if none)
   std::filesystem::path policy;           ///< the policy file written (empty if none)
@@ -68,6 +74,30 @@ struct TrainerCallbacks {
   /// @brief After every iteration (and its evaluation, if one ran: else null).
   std::function<void(const ppo::IterationReport&, const EvaluationResult*)> on_iteration;
 };
+
+/// @brief Ranks evaluations for `policy-best.ckpt`: whether @p candidate beats @p best.
+using EvaluationOrder = std::function<bool(const EvaluationResult& candidate, const EvaluationResult& best)>;
+
+/// @brief The default EvaluationOrder: the higher greedy mean return.
+/// @param candidate A new evaluation.
+/// @param best The best so far.
+/// @return Whether the candidate's greedy mean return is higher.
+[[nodiscard]] inline bool higher_greedy_return(const EvaluationResult& candidate, const EvaluationResult& best) {
+  return candidate.greedy.mean_return > best.greedy.mean_return;
+}
+
+/// @brief Where two JSON values first differ, for errors that refuse a changed setting.
+/// @param before The value recorded.
+/// @param now The value given now.
+/// @return Empty if equal, else "PATH: BEFORE before, NOW now" (PATH a JSON pointer).
+[[nodiscard]] inline std::string first_difference(const nlohmann::json& before, const nlohmann::json& now) {
+  const nlohmann::json patch = nlohmann::json::diff(before, now);
+  if (patch.empty()) return {};
+  const nlohmann::json::json_pointer at(patch.front().at("path").get<std::string>());
+  auto value = [&](const nlohmann::json& j) { return j.contains(at) ? j.at(at).dump() : std::string("absent"); };
+  return (at.empty() ? std::string("the value") : at.to_string()) + ": " + value(before) + " before, " + value(now) +
+         " now";
+}
 
 /// @brief @p distinct environments repeated in turn until there are @p count (for example
 /// one Smorphi world per training map, spread over `num_envs` workers).
@@ -149,6 +179,11 @@ class Trainer {
   /// Policy::environment()).
   /// @param description Any JSON value.
   void describe_environment(nlohmann::json description) { environment_ = std::move(description); }
+  /// @brief Sets how evaluations are ranked: each one that beats the best so far becomes
+  /// the best, and `policy-best.ckpt` is written from it. Default: higher_greedy_return.
+  /// @param order The ranking; the best so far is part of every checkpoint, so a resumed
+  /// run keeps it.
+  void rank_evaluations_by(EvaluationOrder order) { best_order_ = std::move(order); }
   /// @brief Makes the output folder ready for a fresh run: refuses one that holds a run
   /// (unless `overwrite`) and removes the old run's files. run() does this itself; call it
   /// first when work before run() writes into the folder. Does nothing without an output
@@ -162,7 +197,9 @@ class Trainer {
     if (holds_run && !options_.overwrite) {
       throw std::runtime_error(dir.string() + " already holds a training run; resume it or set overwrite");
     }
-    for (const char* name : {"progress.csv", "timing.csv", "summary.json", "config.json", "policy.ckpt"}) {
+    nn::remove_temporary_files(dir);
+    nn::remove_temporary_files(dir / "checkpoints");
+    for (const char* name : {"progress.csv", "timing.csv", "summary.json", "config.json", "policy.ckpt", "policy-best.ckpt"}) {
       std::error_code ec;
       std::filesystem::remove(dir / name, ec);
     }
@@ -204,6 +241,8 @@ class Trainer {
     started_ = true;
     if (!writes()) return;
     std::filesystem::create_directories(out());
+    nn::remove_temporary_files(out());
+    nn::remove_temporary_files(out() / "checkpoints");
     const std::filesystem::path source_run =
         file.parent_path().filename() == "checkpoints" ? file.parent_path().parent_path() : file.parent_path();
     for (const char* name : {"progress.csv", "timing.csv"}) {
@@ -270,7 +309,11 @@ class Trainer {
       }
       const double iteration_seconds = seconds_since(iteration_start);
       elapsed_seconds_ = elapsed_before + seconds_since(session_start);
-      last_report_ = *report;
+      last_iteration_ = {{"training", stats_json(report->training)},
+                         {"policy_loss", report->update.policy_loss},
+                         {"value_loss", report->update.value_loss},
+                         {"entropy", report->update.entropy},
+                         {"approx_kl", report->update.approx_kl}};
       if (writes()) {
         progress_log_.write(progress_row(*report, evaluation ? &*evaluation : nullptr));
         timing_log_.write({format_number(report->iteration), format_number(report->timesteps),
@@ -295,7 +338,7 @@ class Trainer {
       progress.update(line);
       if (callbacks.on_iteration) callbacks.on_iteration(*report, evaluation ? &*evaluation : nullptr);
     }
-    if (status == "completed" && evaluator_.size() > 0 && last_eval_iteration_ != learner_.iterations()) {
+    if (status == "completed" && evaluator_.size() > 0 && (!last_eval_ || last_eval_iteration_ != learner_.iterations())) {
       note_evaluation(evaluate(), learner_.iterations());
       boundary = snapshot_state();
     }
@@ -326,6 +369,17 @@ class Trainer {
   /// sampled, fixed seeds).
   /// @return Both results (no episodes if there are no evaluation environments).
   EvaluationResult evaluate() { return evaluator_.evaluate(learner_.actors(), *pool_); }
+
+  /// @brief Evaluates the current policy and records the result as the evaluation of the
+  /// current iteration, a candidate for the best one (for example the policy given to
+  /// start_from(), before run()); prepares the output folder first.
+  /// @return The evaluation.
+  EvaluationResult record_evaluation() {
+    prepare_output();
+    EvaluationResult e = evaluate();
+    note_evaluation(e, learner_.iterations());
+    return e;
+  }
 
   /// @brief Writes the full state (a checkpoint) to a file of your choice.
   /// @param file The file (written atomically).
@@ -451,9 +505,13 @@ class Trainer {
   void note_evaluation(const EvaluationResult& e, std::uint64_t iteration) {
     last_eval_ = e;
     last_eval_iteration_ = iteration;
-    if (!best_eval_ || e.greedy.mean_return > best_eval_->greedy.mean_return) {
+    if (!best_eval_ || best_order_(e, *best_eval_)) {
       best_eval_ = e;
       best_eval_iteration_ = iteration;
+      if (writes()) {
+        std::filesystem::create_directories(out());
+        policy().save(out() / "policy-best.ckpt");
+      }
     }
   }
 
@@ -497,13 +555,7 @@ class Trainer {
                         {"best_evaluation", eval_json(s.best, s.best_iteration)},
                         {"checkpoint", s.checkpoint.string()},
                         {"policy", s.policy.string()}};
-    if (last_report_) {
-      j["last_iteration"] = {{"training", stats_json(last_report_->training)},
-                             {"policy_loss", last_report_->update.policy_loss},
-                             {"value_loss", last_report_->update.value_loss},
-                             {"entropy", last_report_->update.entropy},
-                             {"approx_kl", last_report_->update.approx_kl}};
-    }
+    if (!last_iteration_.is_null()) j["last_iteration"] = last_iteration_;
     return j;
   }
 
@@ -518,9 +570,20 @@ class Trainer {
                                  {"iteration", learner_.iterations()},
                                  {"elapsed_seconds", elapsed_seconds_},
                                  {"last_evaluation", eval_json(last_eval_, last_eval_iteration_)},
-                                 {"best_evaluation", eval_json(best_eval_, best_eval_iteration_)}};
+                                 {"best_evaluation", eval_json(best_eval_, best_eval_iteration_)},
+                                 {"last_iteration", last_iteration_},
+                                 {"options", output_options()},
+                                 {"environment", environment_}};
     a.put_text("trainer/meta", meta.dump());
     return a;
+  }
+
+  // The options that change what a run writes (not threads, the folder or the display):
+  // a resume must use the same.
+  [[nodiscard]] nlohmann::json output_options() const {
+    nlohmann::json j = reflect::to_json(options_);
+    for (const char* free : {"seed", "threads", "output_dir", "progress", "overwrite"}) j.erase(free);  // the learner checks the seed
+    return j;
   }
 
   [[nodiscard]] std::uint64_t env_fingerprint() const {
@@ -535,6 +598,15 @@ class Trainer {
       if (meta.at("num_envs").get<std::size_t>() != envs_.num_envs()) {
         archive.fail("was written with " + std::to_string(meta.at("num_envs").get<std::size_t>()) +
                      " training environments, this run has " + std::to_string(envs_.num_envs()));
+      }
+      // Checkpoints of earlier versions hold neither; they resume unchecked.
+      if (meta.contains("options")) {
+        const std::string changed = first_difference(meta.at("options"), output_options());
+        if (!changed.empty()) archive.fail("was written with other training options (" + changed + ")");
+      }
+      if (meta.contains("environment")) {
+        const std::string changed = first_difference(meta.at("environment"), environment_);
+        if (!changed.empty()) archive.fail("was written for other environment settings (" + changed + ")");
       }
     } catch (const nlohmann::json::exception& e) {
       archive.fail(std::string("section 'trainer/meta': ") + e.what());
@@ -555,6 +627,7 @@ class Trainer {
     }
     try {
       elapsed_seconds_ = meta.at("elapsed_seconds").get<double>();
+      last_iteration_ = meta.value("last_iteration", nlohmann::json());
       read_eval(meta.at("last_evaluation"), last_eval_, last_eval_iteration_);
       read_eval(meta.at("best_evaluation"), best_eval_, best_eval_iteration_);
     } catch (const nlohmann::json::exception& e) {
@@ -562,20 +635,27 @@ class Trainer {
     }
   }
 
-  // Evaluations are restored for summary.json only (names of metrics are not kept).
-  static void read_eval(const nlohmann::json& j, std::optional<EvaluationResult>& e, std::uint64_t& iteration) {
+  // An evaluation as eval_json() wrote it, metrics included (named as the environment names them).
+  void read_eval(const nlohmann::json& j, std::optional<EvaluationResult>& e, std::uint64_t& iteration) const {
     if (j.is_null()) {
       e.reset();
       iteration = 0;
       return;
     }
-    auto stats = [](const nlohmann::json& s) {
+    auto stats = [&](const nlohmann::json& s) {
       ppo::EpisodeStats out;
       out.episodes = s.at("episodes").get<std::uint64_t>();
       out.mean_return = s.at("mean_return").get<double>();
       out.min_return = s.at("min_return").get<double>();
       out.max_return = s.at("max_return").get<double>();
       out.mean_length = s.at("mean_length").get<double>();
+      if constexpr (ReportsMetrics<Env>) {
+        for (const Metric& m : envs_.env(0).metrics()) {
+          const auto value = s.find("mean_" + std::string(m.name));
+          if (value == s.end() || out.metric_count == out.metrics.size()) continue;
+          out.metrics[out.metric_count++] = Metric{m.name, value->get<double>()};
+        }
+      }
       return out;
     };
     e = EvaluationResult{stats(j.at("greedy")), stats(j.at("sampled"))};
@@ -599,6 +679,7 @@ class Trainer {
   Evaluator<Env> evaluator_;
   std::vector<std::string> metric_names_;
   nlohmann::json environment_;  // describe_environment(), saved with every policy file
+  EvaluationOrder best_order_ = higher_greedy_return;
   bool started_ = false;
   bool output_prepared_ = false;
   bool config_written_ = false;
@@ -606,7 +687,7 @@ class Trainer {
   CsvLog progress_log_;
   CsvLog timing_log_;
   double elapsed_seconds_ = 0.0;
-  std::optional<ppo::IterationReport> last_report_;
+  nlohmann::json last_iteration_;  // summary.json's "last_iteration", kept in checkpoints
   std::optional<EvaluationResult> last_eval_;
   std::uint64_t last_eval_iteration_ = 0;
   std::optional<EvaluationResult> best_eval_;

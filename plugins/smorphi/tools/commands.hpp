@@ -11,11 +11,14 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include "whole_number.hpp"
 
 #include <decpomdp/smorphi/robot.hpp>
 #include <decpomdp/smorphi/shapes.hpp>
@@ -24,11 +27,36 @@
 #ifndef DECPOMDP_SMORPHI_MAPS
 #define DECPOMDP_SMORPHI_MAPS "plugins/smorphi/maps"
 #endif
+#ifndef DECPOMDP_SMORPHI_INSTALLED_MAPS
+#define DECPOMDP_SMORPHI_INSTALLED_MAPS "../share/decpomdp/smorphi/maps"
+#endif
 
 namespace smorphi_cli {
 
-/// The shipped maps' folder (train/, test/, compare/) the program was built with.
-inline constexpr const char* default_maps_dir = DECPOMDP_SMORPHI_MAPS;
+/// The shipped maps' folder (train/, test/, validation/, compare/): the installed one
+/// beside the program (DECPOMDP_SMORPHI_INSTALLED_MAPS, relative to the program's folder)
+/// when the program runs from an installation, else the source folder it was built from.
+inline std::string default_maps_dir() {
+  static const std::string dir = [] {
+    std::error_code ec;
+    const std::filesystem::path program = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      const std::filesystem::path installed = program.parent_path() / DECPOMDP_SMORPHI_INSTALLED_MAPS;
+      if (std::filesystem::is_directory(installed / "train", ec)) return installed.lexically_normal().string();
+    }
+    return std::string(DECPOMDP_SMORPHI_MAPS);
+  }();
+  return dir;
+}
+
+/// The program's exit status when a command finishes without an error: 0, or 130 (as for
+/// SIGINT) when a training run was interrupted and saved.
+inline int& exit_status() {
+  static int status = 0;
+  return status;
+}
+
+using decpomdp_tools::whole_number;
 
 /// A user error (bad value, unreadable file): printed as one line, exit status 1.
 class UsageError : public std::runtime_error {
@@ -36,25 +64,6 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Accepts only digits of a value that fits 64 bits (CLI11 would wrap "-1" around for
-/// unsigned options and saturate what overflows); with `positive`, not zero either.
-inline CLI::Validator whole_number(bool positive) {
-  return CLI::Validator(
-      [positive](std::string& s) -> std::string {
-        if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) {
-          return "must be a whole number, got '" + s + "'";
-        }
-        const std::size_t first = std::min(s.find_first_not_of('0'), s.size());
-        const std::string_view digits = std::string_view(s).substr(first);
-        if (positive && digits.empty()) return "must be at least 1";
-        constexpr std::string_view largest = "18446744073709551615";  // 2^64 - 1
-        if (digits.size() > largest.size() || (digits.size() == largest.size() && digits > largest)) {
-          return "must be at most " + std::string(largest) + ", got '" + s + "'";
-        }
-        return {};
-      },
-      positive ? "POSITIVE" : "UINT");
-}
 
 /// The robots of `--fixed-shapes`: a comma-separated list with one shape name per robot
 /// (`-` for a reconfigurable one); empty: all reconfigurable. Throws UsageError naming the
@@ -102,7 +111,7 @@ struct TrainOptions : WorldFlags {
   std::string map;  ///< one map instead of the training maps of `size`
   int size = 13;
   bool generated = false;  ///< a fresh generated map of `size` per episode instead of the training maps
-  std::string maps_dir = default_maps_dir;
+  std::string maps_dir = default_maps_dir();
   std::string algo = "mappo";
   std::string preset = "coverage";
   std::vector<std::string> set;  ///< FIELD=VALUE overrides of the preset

@@ -41,5 +41,5 @@ int main(int argc, char** argv) {
     std::cerr << "smorphi: error: " << one_line(e.what()) << "\n";
     return 1;
   }
-  return 0;
+  return smorphi_cli::exit_status();
 }

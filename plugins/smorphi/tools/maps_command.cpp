@@ -101,7 +101,7 @@ void add_maps_command(CLI::App& app) {
 
   auto gen = std::make_shared<GenerateOptions>();
   CLI::App* g = maps->add_subcommand("generate", "Generate a map that needs reconfiguration from a seed");
-  g->add_option("--size", gen->size, "Width and height (11 to 64)")->required();
+  g->add_option("--size", gen->size, "Width and height (11 to 64)")->required()->check(CLI::Range(11, 64));
   g->add_option("--seed", gen->seed, "The map's seed")->required()->check(whole_number(false));
   g->add_option("--out", gen->out, "The map file to write")->required();
   g->add_flag("--comparison", gen->comparison,

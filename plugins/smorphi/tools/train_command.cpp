@@ -154,6 +154,32 @@ nlohmann::json read_json(const fs::path& path) {
   }
 }
 
+// A resumed run must keep the world it was trained in (config.json's "smorphi" section);
+// the trainer itself checks the hyperparameters, the seed and the environments' contents.
+void check_same_world(const TrainOptions& o) {
+  const fs::path from = o.resume;
+  const fs::path run = fs::is_directory(from) ? from
+                       : from.parent_path().filename() == "checkpoints" ? from.parent_path().parent_path()
+                                                                         : from.parent_path();
+  if (!fs::exists(run / "config.json")) return;  // a checkpoint without its run folder
+  const nlohmann::json recorded = read_json(run / "config.json");
+  if (!recorded.contains("smorphi")) return;
+  auto world = [](nlohmann::json section) {  // the budget may grow on a resume
+    for (const char* budget : {"steps", "time_limit"}) section.erase(budget);
+    return section;
+  };
+  const std::string changed = decpomdp::train::first_difference(world(recorded.at("smorphi")), world(world_section(o)));
+  if (!changed.empty()) {
+    throw UsageError("--resume: " + run.string() + " was trained in another world (" + changed +
+                     "); give the options it was trained with");
+  }
+}
+
+void write_json(const fs::path& path, const nlohmann::json& j) {
+  const std::string text = j.dump(2) + "\n";
+  decpomdp::nn::write_file_atomically(path, std::as_bytes(std::span<const char>(text.data(), text.size())));
+}
+
 }  // namespace
 
 nlohmann::json run_description(const TrainOptions& o) {
@@ -200,52 +226,42 @@ TrainResult train_team(const TrainOptions& o) {
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
                                                    evaluation_worlds, config, options);
     trainer.describe_environment(world_options_json(o, sm::ShapeSet::smorphi()));
-    // The best evaluation so far: sampled coverage first, return to break ties.
-    double best_coverage = -1.0;
-    double best_return = 0.0;
-    auto consider = [&](const decpomdp::train::EvaluationResult& e) {
+    // policy-best.ckpt: the best sampled coverage, the sampled return breaking ties.
+    trainer.rank_evaluations_by([](const decpomdp::train::EvaluationResult& e, const decpomdp::train::EvaluationResult& best) {
       const double c = coverage_of(e.sampled);
-      if (c > best_coverage || (c == best_coverage && e.sampled.mean_return > best_return)) {
-        best_coverage = c;
-        best_return = e.sampled.mean_return;
-        trainer.policy().save(dir / "policy-best.ckpt");
-      }
-    };
+      const double b = coverage_of(best.sampled);
+      return c > b || (c == b && e.sampled.mean_return > best.sampled.mean_return);
+    });
     if (!o.resume.empty()) {
+      check_same_world(o);
       trainer.resume(o.resume);
     } else if (o.imitate > 0) {
       imitate_greedy(o, worlds, trainer);
-      if (!evaluation_worlds.empty()) consider(trainer.evaluate());  // the imitated policy is a candidate too
+      if (!evaluation_worlds.empty()) trainer.record_evaluation();  // the imitated policy is a candidate too
     }
-    decpomdp::train::TrainerCallbacks callbacks;
-    callbacks.on_iteration = [&](const decpomdp::ppo::IterationReport&, const decpomdp::train::EvaluationResult* e) {
-      if (e != nullptr) consider(*e);
-    };
     // With a time limit, train in slices of ten iterations and stop after the first slice
     // that ends past the limit (the run is then reproducible only up to where it stopped).
     decpomdp::train::Summary summary;
     const auto start = std::chrono::steady_clock::now();
     const std::uint64_t slice = 10 * decpomdp::ppo::rollout_length(config) * config.num_envs;
     for (std::uint64_t target = o.time_limit > 0 ? slice : o.steps;; target += slice) {
-      summary = trainer.run(decpomdp::Budget{std::min(target, o.steps)}, callbacks);
+      summary = trainer.run(decpomdp::Budget{std::min(target, o.steps)});
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (summary.status != "completed" || summary.timesteps >= o.steps || elapsed >= o.time_limit) break;
     }
-    // The trainer's closing evaluation (when the last iteration was not an evaluation one)
-    // is of the last policy: a candidate too.
-    if (summary.evaluation && summary.evaluation_iteration == summary.iterations) consider(*summary.evaluation);
-    if (!fs::exists(dir / "policy-best.ckpt")) trainer.policy().save(dir / "policy-best.ckpt");
+    if (!fs::exists(dir / "policy-best.ckpt")) trainer.policy().save(dir / "policy-best.ckpt");  // no evaluation maps
+    const double best_coverage = summary.best ? coverage_of(summary.best->sampled) : 0.0;
 
     // config.json: the trainer's, plus what the world was.
     nlohmann::json config_json = read_json(dir / "config.json");
     config_json["smorphi"] = world_section(o);
-    std::ofstream(dir / "config.json") << config_json.dump(2) << "\n";
+    write_json(dir / "config.json", config_json);
 
     // summary.json: the trainer's, plus the best evaluation's coverage.
     nlohmann::json summary_json = read_json(dir / "summary.json");
     summary_json["best_sampled_coverage"] = best_coverage;
     summary_json["policy_best"] = (dir / "policy-best.ckpt").string();
-    std::ofstream(dir / "summary.json") << summary_json.dump(2) << "\n";
+    write_json(dir / "summary.json", summary_json);
     decpomdp::train::write_charts_svg(
         dir / "curves.svg",
         {{"mean episode return", "timesteps", {decpomdp::train::progress_column(dir / "progress.csv", "mean_return")}},
@@ -263,8 +279,12 @@ TrainResult train_team(const TrainOptions& o) {
                     summary.evaluation->sampled.mean_length);
       report += line;
     }
-    std::snprintf(line, sizeof line, "best evaluation: sampled coverage %.2f %%\n", best_coverage);
-    report += line + ("policy: " + (dir / "policy.ckpt").string() + "\nbest policy: " +
+    if (summary.best) {
+      std::snprintf(line, sizeof line, "best evaluation: sampled coverage %.2f %% after iteration %llu\n", best_coverage,
+                    static_cast<unsigned long long>(summary.best_iteration));
+      report += line;
+    }
+    report += ("policy: " + (dir / "policy.ckpt").string() + "\nbest policy: " +
                       (dir / "policy-best.ckpt").string() + "\n");
     result = {summary.status, summary.timesteps, summary.wall_seconds, dir / "policy.ckpt", dir / "policy-best.ckpt",
               report};
@@ -323,7 +343,11 @@ void add_train_command(CLI::App& app) {
   c->add_option("--resume", o->resume, "Continue the run of this folder (or checkpoint) with the same settings");
   c->add_flag("--overwrite", o->overwrite, "Start afresh in an output folder that already holds a run (its checkpoints are deleted)");
   c->add_flag("--quiet", o->quiet, "No progress lines");
-  c->callback([o] { std::fputs(train_team(*o).report.c_str(), stdout); });
+  c->callback([o] {
+    const TrainResult result = train_team(*o);
+    std::fputs(result.report.c_str(), stdout);
+    if (result.status == "interrupted") exit_status() = 130;
+  });
 }
 
 }  // namespace smorphi_cli

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <span>
 #include <stdexcept>
@@ -174,6 +175,15 @@ struct Trace {
   double total_return = 0.0;       ///< the end line's return
 };
 
+/// @brief Largest map side a trace may declare (a bound checked before anything is allocated).
+inline constexpr std::uint64_t max_trace_side = 1024;
+/// @brief Most robots a trace may hold (the programs' `--agents` limit).
+inline constexpr std::uint64_t max_trace_agents = 64;
+/// @brief Longest episode a trace may hold.
+inline constexpr std::uint64_t max_trace_steps = 10'000'000;
+/// @brief Largest action index a trace may hold.
+inline constexpr std::uint64_t max_trace_actions = 1'000'000;
+
 namespace detail {
 
 class TraceParser {
@@ -187,11 +197,29 @@ class TraceParser {
     if (!j.contains(key)) fail(std::string("missing key '") + key + "'");
     return j.at(key);
   }
-  template <class T>
-  T number(const nlohmann::json& j, const char* key) const {
+  double number(const nlohmann::json& j, const char* key) const {
     const auto& v = field(j, key);
     if (!v.is_number()) fail(std::string("'") + key + "' must be a number");
-    return v.get<T>();
+    return v.get<double>();
+  }
+  // A whole number in [lo, hi] (JSON integers only: 13.9 or 1e30 are refused, not cut).
+  template <class T>
+  T whole_value(const nlohmann::json& v, const std::string& what, std::uint64_t lo, std::uint64_t hi) const {
+    const bool negative = v.is_number_integer() && !v.is_number_unsigned() && v.get<std::int64_t>() < 0;
+    if (!v.is_number_integer() || negative || v.get<std::uint64_t>() < lo || v.get<std::uint64_t>() > hi) {
+      fail(what + " must be a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) + ", found " +
+           v.dump());
+    }
+    return static_cast<T>(v.get<std::uint64_t>());
+  }
+  template <class T>
+  T whole(const nlohmann::json& j, const char* key, std::uint64_t lo, std::uint64_t hi) const {
+    return whole_value<T>(field(j, key), std::string("'") + key + "'", lo, hi);
+  }
+  // Cells must lie on the map once its size is known.
+  void set_map_size(int width, int height) {
+    width_ = width;
+    height_ = height;
   }
   bool flag(const nlohmann::json& j, const char* key) const {
     const auto& v = field(j, key);
@@ -202,7 +230,12 @@ class TraceParser {
     if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer()) {
       fail("a cell must be [x, y]");
     }
-    return {v[0].get<int>(), v[1].get<int>()};
+    const std::int64_t x = v[0].get<std::int64_t>();
+    const std::int64_t y = v[1].get<std::int64_t>();
+    if (x < 0 || y < 0 || x >= width_ || y >= height_) {
+      fail("cell " + v.dump() + " lies off the " + std::to_string(width_) + "x" + std::to_string(height_) + " map");
+    }
+    return {static_cast<int>(x), static_cast<int>(y)};
   }
   std::vector<Cell> cells(const nlohmann::json& j, const char* key) const {
     const auto& v = field(j, key);
@@ -211,20 +244,17 @@ class TraceParser {
     for (const auto& c : v) out.push_back(cell(c));
     return out;
   }
-  TraceFrame frame(const nlohmann::json& j, bool step, std::size_t agents) const {
+  TraceFrame frame(const nlohmann::json& j, bool step, std::size_t agents, std::size_t coverable) const {
     TraceFrame f;
     if (step) {
-      f.t = number<int>(j, "t");
+      f.t = whole<int>(j, "t", 1, max_trace_steps);
       const auto& actions = field(j, "actions");
       const auto& legal = field(j, "legal");
       const auto& rewards = field(j, "rewards");
       if (!actions.is_array() || actions.size() != agents) fail("'actions' must list one action per agent");
       if (!legal.is_array() || legal.size() != agents) fail("'legal' must list one flag per agent");
       if (!rewards.is_array() || rewards.size() != agents) fail("'rewards' must list one reward per agent");
-      for (const auto& a : actions) {
-        if (!a.is_number_integer()) fail("an action must be an integer");
-        f.actions.push_back(a.get<int>());
-      }
+      for (const auto& a : actions) f.actions.push_back(whole_value<int>(a, "an action", 0, max_trace_actions));
       for (const auto& l : legal) {
         if (!l.is_boolean()) fail("a legal flag must be true or false");
         f.legal.push_back(l.get<bool>());
@@ -246,14 +276,21 @@ class TraceParser {
       f.robots.push_back(std::move(robot));
     }
     f.dynamic = cells(j, "dynamic");
-    f.covered = number<std::size_t>(j, "covered");
-    f.coverage = number<double>(j, "coverage");
+    f.covered = whole<std::size_t>(j, "covered", 0, coverable);
+    f.coverage = percentage(j, "coverage");
     return f;
+  }
+  double percentage(const nlohmann::json& j, const char* key) const {
+    const double v = number(j, key);
+    if (!(v >= 0.0 && v <= 100.0)) fail(std::string("'") + key + "' must be a percentage from 0 to 100");
+    return v;
   }
 
  private:
   std::string source_;
   std::size_t line_;
+  std::int64_t width_ = 0;
+  std::int64_t height_ = 0;
 };
 
 }  // namespace detail
@@ -272,7 +309,8 @@ inline Trace parse_trace(std::istream& in, const std::string& source) {
     ++number;
     if (!text.empty() && text.back() == '\r') text.pop_back();
     if (text.empty()) continue;
-    const detail::TraceParser p(source, number);
+    detail::TraceParser p(source, number);
+    p.set_map_size(trace.width, trace.height);
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(text);
@@ -290,8 +328,9 @@ inline Trace parse_trace(std::istream& in, const std::string& source) {
       if (!format.is_string() || format.get<std::string>() != trace_format) {
         p.fail(std::string("unknown trace format (expected ") + trace_format + ")");
       }
-      trace.width = p.number<int>(j, "width");
-      trace.height = p.number<int>(j, "height");
+      trace.width = p.whole<int>(j, "width", 1, max_trace_side);
+      trace.height = p.whole<int>(j, "height", 1, max_trace_side);
+      p.set_map_size(trace.width, trace.height);
       const auto& rows = p.field(j, "rows");
       if (!rows.is_array() || rows.size() != static_cast<std::size_t>(trace.height)) {
         p.fail("'rows' must list 'height' rows");
@@ -304,29 +343,39 @@ inline Trace parse_trace(std::istream& in, const std::string& source) {
         if (row.find_first_not_of(".@") != std::string::npos) p.fail("rows may hold only '.' and '@'");
         trace.rows.push_back(row);
       }
-      trace.agents = p.number<std::size_t>(j, "agents");
-      if (trace.agents == 0) p.fail("'agents' must be at least 1");
-      trace.seed = p.number<std::uint64_t>(j, "seed");
-      trace.max_steps = p.number<int>(j, "max_steps");
-      trace.coverable = p.number<std::size_t>(j, "coverable");
+      trace.agents = p.whole<std::size_t>(j, "agents", 1, max_trace_agents);
+      trace.seed = p.whole<std::uint64_t>(j, "seed", 0, std::numeric_limits<std::uint64_t>::max());
+      trace.max_steps = p.whole<int>(j, "max_steps", 1, max_trace_steps);
+      trace.coverable = p.whole<std::size_t>(j, "coverable", 0,
+                                             static_cast<std::uint64_t>(trace.width) * static_cast<std::uint64_t>(trace.height));
       trace.narrow = p.cells(j, "narrow");
       expect = Expect::reset;
     } else if (expect == Expect::reset) {
       if (kind != "reset") p.fail("the second line must be the reset line, found '" + kind + "'");
-      trace.reset = p.frame(j, false, trace.agents);
+      trace.reset = p.frame(j, false, trace.agents, trace.coverable);
       expect = Expect::step_or_end;
     } else if (kind == "step") {
-      trace.steps.push_back(p.frame(j, true, trace.agents));
+      trace.steps.push_back(p.frame(j, true, trace.agents, trace.coverable));
       if (trace.steps.back().t != static_cast<int>(trace.steps.size())) {
         p.fail("step " + std::to_string(trace.steps.back().t) + " out of order (expected " +
                std::to_string(trace.steps.size()) + ")");
       }
     } else if (kind == "end") {
-      trace.end_steps = p.number<int>(j, "steps");
-      trace.end_coverage = p.number<double>(j, "coverage");
+      trace.end_steps = p.whole<int>(j, "steps", 0, max_trace_steps);
+      trace.end_coverage = p.percentage(j, "coverage");
       trace.terminated = p.flag(j, "terminated");
       trace.truncated = p.flag(j, "truncated");
-      trace.total_return = p.number<double>(j, "return");
+      trace.total_return = p.number(j, "return");
+      // The end line sums up the lines before it.
+      if (static_cast<std::size_t>(trace.end_steps) != trace.steps.size()) {
+        p.fail("the end line says " + std::to_string(trace.end_steps) + " steps, the trace has " +
+               std::to_string(trace.steps.size()));
+      }
+      const TraceFrame& last = trace.steps.empty() ? trace.reset : trace.steps.back();
+      if (trace.end_coverage != last.coverage) {
+        p.fail("the end line's coverage " + std::to_string(trace.end_coverage) + " is not the last line's " +
+               std::to_string(last.coverage));
+      }
       expect = Expect::nothing;
     } else {
       p.fail("unexpected line type '" + kind + "'");
