@@ -22,6 +22,7 @@ option(DECPOMDP_BUILD_TOOLS "Build the command-line programs (smorphi, dpomdp)" 
 option(DECPOMDP_BUILD_DOCS "Add the Doxygen 'docs' target" ${_top_level})
 option(DECPOMDP_BUILD_BENCHMARKS "Build the benchmarks" ${_top_level})
 option(DECPOMDP_HEADER_CHECK "Compile every public header on its own (a test target)" ${_top_level})
+option(DECPOMDP_BUILD_FUZZERS "Build the libFuzzer harnesses of the readers as tests (needs Clang)" OFF)
 option(DECPOMDP_NATIVE "Compile this project's programs for the build machine's CPU (-march=native; results then differ between machines)" OFF)
 # Results (trained policies, documented figures) depend on the instructions Eigen is built
 # with; one fixed level that current x86-64 machines all run makes them the same everywhere.
@@ -111,6 +112,10 @@ if(DECPOMDP_BUILD_EXAMPLES)
 endif()
 if(DECPOMDP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(DECPOMDP_BUILD_FUZZERS)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 if(DECPOMDP_BUILD_DOCS)
   add_subdirectory(docs)

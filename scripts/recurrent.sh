@@ -7,6 +7,7 @@
 #   - paper-imitate-recurrent: DAgger from the greedy planner (12 rounds of 64 episodes, no
 #     PPO) into a GRU student (IMITATE_SEEDS, default 5; the feed-forward student is the
 #     paper-imitate recipe of scripts/generalisation.sh);
+#   - paper-imitate-recurrent-long: the same with twice the rounds (24 of 64 episodes);
 #   - best-recurrent and best: the best recipe (the next-step plan and shared shapes added),
 #     PPO, GRU against feed-forward (PPO_SEEDS).
 # RECIPES picks some (default: paper-recurrent paper paper-imitate-recurrent).
@@ -46,6 +47,8 @@ for size in "${sizes[@]}"; do
       paper) flags=(--seeds "$ppo_seeds" --steps "$steps") ;;
       paper-imitate-recurrent)
         flags=(--seeds "$imitate_seeds" --imitate 12 --imitate-episodes 64 --steps 0 --set recurrent=64) ;;
+      paper-imitate-recurrent-long)
+        flags=(--seeds "$imitate_seeds" --imitate 24 --imitate-episodes 64 --steps 0 --set recurrent=64) ;;
       best-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes --set recurrent=64) ;;
       best) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes) ;;
       *) echo "recurrent: unknown recipe $recipe" >&2; exit 1 ;;

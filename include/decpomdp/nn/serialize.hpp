@@ -153,6 +153,14 @@ inline void write_file_atomically(const std::filesystem::path& path, std::span<c
   if (write_observer()) write_observer()(path, WriteStage::completed);
 }
 
+/// @brief Writes a text file atomically (see write_file_atomically()).
+/// @param path The target file; its folder must exist.
+/// @param text The content.
+/// @throws std::runtime_error with the system's reason if any step fails.
+inline void write_text_atomically(const std::filesystem::path& path, std::string_view text) {
+  write_file_atomically(path, std::as_bytes(std::span<const char>(text.data(), text.size())));
+}
+
 /// @brief Named arrays and texts, serialised with a format version and checksums.
 ///
 /// @code

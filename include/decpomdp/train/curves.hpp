@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "decpomdp/nn/serialize.hpp"
+
 namespace decpomdp::train {
 
 /// @brief Points of a curve; `low`/`high` (empty, or as long as `x`) bound a band around `y`.
@@ -167,13 +169,13 @@ inline void draw_chart(std::ostream& out, double x0, double width, double height
 /// @throws std::runtime_error if the file cannot be written.
 inline void write_charts_svg(const std::filesystem::path& path, const std::vector<Chart>& charts) {
   const double width = 400, height = 300;
-  std::ofstream out(path);
+  std::ostringstream out;
   const double total = width * static_cast<double>(std::max<std::size_t>(charts.size(), 1));
   out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << total << "\" height=\"" << height
       << "\" font-family=\"sans-serif\">\n<rect width=\"" << total << "\" height=\"" << height << "\" fill=\"white\"/>\n";
   for (std::size_t k = 0; k < charts.size(); ++k) detail::draw_chart(out, width * static_cast<double>(k), width, height, charts[k]);
   out << "</svg>\n";
-  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+  nn::write_text_atomically(path, out.str());
 }
 
 }  // namespace decpomdp::train

@@ -137,7 +137,7 @@ inline bool keep_rows_until(const std::filesystem::path& from, const std::filesy
   if (kept.empty()) return false;
   std::string text;
   for (const std::string& line : kept) text += line + '\n';
-  nn::write_file_atomically(to, std::as_bytes(std::span<const char>(text.data(), text.size())));
+  nn::write_text_atomically(to, text);
   return true;
 }
 

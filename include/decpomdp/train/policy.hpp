@@ -47,7 +47,7 @@ class Policy {
     if (archive.contains("environment")) {
       try {
         policy.environment_ = nlohmann::json::parse(archive.text("environment"));
-      } catch (const nlohmann::json::parse_error& e) {
+      } catch (const nlohmann::json::exception& e) {
         throw std::runtime_error(file.string() + ": section 'environment': " + e.what());
       }
     }

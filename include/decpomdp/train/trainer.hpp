@@ -353,7 +353,7 @@ class Trainer {
       summary.policy = out() / "policy.ckpt";
       policy().save(summary.policy);
       const std::string text = summary_json(summary).dump(2) + "\n";
-      nn::write_file_atomically(out() / "summary.json", std::as_bytes(std::span<const char>(text.data(), text.size())));
+      nn::write_text_atomically(out() / "summary.json", text);
     }
     if (status == "interrupted") {
       progress.message(summary.checkpoint.empty()
@@ -430,7 +430,7 @@ class Trainer {
                               {"eval_envs", evaluator_.size()}};
     const std::string text = j.dump(2) + "\n";
     std::filesystem::create_directories(out());
-    nn::write_file_atomically(out() / "config.json", std::as_bytes(std::span<const char>(text.data(), text.size())));
+    nn::write_text_atomically(out() / "config.json", text);
     config_written_ = true;
   }
 

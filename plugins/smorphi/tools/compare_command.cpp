@@ -103,7 +103,7 @@ nlohmann::json read_json_file(const fs::path& path) {
   if (!in) return nullptr;
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error&) {
+  } catch (const nlohmann::json::exception&) {
     return nullptr;
   }
 }
@@ -388,9 +388,9 @@ void run_compare(CompareOptions o) {
     }
   }
   fs::create_directories(out);
-  std::ofstream(out / "compare.json") << summary.dump(2) << "\n";
-  std::ofstream(out / "marl_eval.json") << marl.dump() << "\n";
-  std::ofstream(out / "table.md") << table.str();
+  decpomdp::nn::write_text_atomically(out / "compare.json", summary.dump(2) + "\n");
+  decpomdp::nn::write_text_atomically(out / "marl_eval.json", marl.dump() + "\n");
+  decpomdp::nn::write_text_atomically(out / "table.md", table.str());
 
   std::vector<decpomdp::train::Curve> returns, coverage;
   for (std::size_t a = 0; a < o.algos.size(); ++a) {

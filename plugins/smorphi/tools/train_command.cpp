@@ -132,7 +132,7 @@ void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds,
                char line[256];
                std::snprintf(line, sizeof line, "%zu,%g,%zu,%zu,%g,%g,%.6f,%.6f\n", r.round, r.teacher_share,
                              r.samples, r.unlearnable, r.success_rate, r.mean_steps, r.fit.loss, r.fit.accuracy);
-               csv << line;
+               csv << line << std::flush;  // a row per round, kept if the run is killed later
                if (!o.quiet) {
                  std::printf("imitation round %zu: teacher share %g, %zu samples, episodes %.0f %% full in %.1f steps, "
                              "loss %.4f, accuracy %.3f\n",
@@ -149,7 +149,7 @@ nlohmann::json read_json(const fs::path& path) {
   if (!in) throw std::runtime_error(path.string() + ": cannot read");
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(path.string() + ": " + e.what());
   }
 }
@@ -176,8 +176,7 @@ void check_same_world(const TrainOptions& o) {
 }
 
 void write_json(const fs::path& path, const nlohmann::json& j) {
-  const std::string text = j.dump(2) + "\n";
-  decpomdp::nn::write_file_atomically(path, std::as_bytes(std::span<const char>(text.data(), text.size())));
+  decpomdp::nn::write_text_atomically(path, j.dump(2) + "\n");
 }
 
 }  // namespace

@@ -314,7 +314,7 @@ inline Trace parse_trace(std::istream& in, const std::string& source) {
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
       p.fail(std::string("not valid JSON (") + e.what() + ")");
     }
     if (!j.is_object()) p.fail("a trace line must be a JSON object");
