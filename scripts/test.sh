@@ -2,8 +2,8 @@
 # Every test: installs what is missing, then
 #   1. a Release build with all tests, examples, the header check, the docs (Doxygen,
 #      warnings are errors) and the install + find_package consumer test;
-#   2. an AddressSanitizer + UndefinedBehaviorSanitizer build running the core, model,
-#      Smorphi and training suites and the compile-fail checks (except tests labelled `slow`);
+#   2. an AddressSanitizer + UndefinedBehaviorSanitizer build running the core, model and
+#      Smorphi suites and the compile-fail checks (except tests labelled `slow`);
 #   3. the libFuzzer harnesses of every reader (Clang), each fuzzing for FUZZ_SECONDS
 #      (default 20) from its seed corpus in fuzz/corpus/.
 set -euo pipefail
@@ -18,11 +18,10 @@ ctest --test-dir build/release -j "$jobs" --output-on-failure --timeout 900 > bu
 release_tests=$!
 
 # The sanitizer build checks the code that reads outside input and keeps the most state
-# (the concepts, the .dpomdp reader and models, the Smorphi world, maps and traces, the
-# trainer's run folder, checkpoints and kill-and-resume test); the Eigen-heavy learning
-# suites and the programs run in the release build only, which keeps CI well under 30
-# minutes on 2 cores.
-sanitized_suites=(core_tests model_tests smorphi_tests train_tests)
+# (the concepts, the .dpomdp reader and models, the Smorphi world, maps and traces); the
+# Eigen-heavy learning and training suites and the programs run in the release build only,
+# which keeps CI well under 30 minutes on 2 cores (the training suite would add about 5).
+sanitized_suites=(core_tests model_tests smorphi_tests)
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
   -DDECPOMDP_SANITIZE=address,undefined -DDECPOMDP_WERROR=ON -DDECPOMDP_BUILD_TOOLS=OFF \
   -DDECPOMDP_BUILD_EXAMPLES=OFF -DDECPOMDP_BUILD_DOCS=OFF -DDECPOMDP_HEADER_CHECK=OFF \

@@ -328,7 +328,9 @@ TEST_CASE("The best evaluation follows the given order and policy-best.ckpt hold
   };
   const train::Summary s = trainer.run(Budget{full}, callbacks);
   REQUIRE(evaluations.size() == 4);
-  const auto lowest = std::min_element(evaluations.begin(), evaluations.end());
+  // The first of the lowest: a tie does not replace the best.
+  const auto lowest = std::min_element(evaluations.begin(), evaluations.end(),
+                                       [](const auto& a, const auto& b) { return a.first < b.first; });
   REQUIRE(s.best);
   CHECK(s.best->greedy.mean_return == lowest->first);
   CHECK(s.best_iteration == 2 * static_cast<std::uint64_t>(lowest - evaluations.begin() + 1));
