@@ -548,11 +548,11 @@ class DpomdpParser {
   void read_agent_lists(std::string_view keyword, const std::string& noun, std::vector<std::vector<std::string>>& out) {
     const std::vector<Token> rest = header_line(keyword);
     const std::size_t n = agents_.size();
+    const std::string too_large = "the model would hold more than " + entries_limit();
     out.clear();
     if (!rest.empty()) {  // the first agent's list on the same line
       SourceLine line = header_line_;
-      out.push_back(count_or_names(line, rest, noun, " of agent 0", count_limit(out, noun == "action"),
-                                   "the model would hold more than " + entries_limit()));
+      out.push_back(count_or_names(line, rest, noun, " of agent 0", count_limit(out, noun == "action"), too_large));
     }
     while (out.size() < n) {
       const std::string owner = " of agent " + std::to_string(out.size());
@@ -565,8 +565,7 @@ class DpomdpParser {
                                            std::to_string(n) + " lines)");
         }
       }
-      out.push_back(count_or_names(*line, line->tokens, noun, owner, count_limit(out, noun == "action"),
-                                   "the model would hold more than " + entries_limit()));
+      out.push_back(count_or_names(*line, line->tokens, noun, owner, count_limit(out, noun == "action"), too_large));
     }
   }
 

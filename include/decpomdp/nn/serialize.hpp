@@ -84,6 +84,13 @@ inline std::function<void(const std::filesystem::path&, WriteStage)>& write_obse
   return observer;
 }
 
+/// @brief Tells write_observer(), if one is set, of a stage of a write.
+/// @param path The file written.
+/// @param stage How far the write has got.
+inline void notify_write(const std::filesystem::path& path, WriteStage stage) {
+  if (write_observer()) write_observer()(path, stage);
+}
+
 /// @brief Whether a file name is one of write_file_atomically()'s temporary files
 /// (`.NAME.tmp.PID`).
 /// @param name A file name without folder.
@@ -143,14 +150,14 @@ inline void write_file_atomically(const std::filesystem::path& path, std::span<c
     system_error("cannot flush to disk");
   }
   if (::close(fd) != 0) system_error("cannot close");
-  if (write_observer()) write_observer()(path, WriteStage::temporary_written);
+  notify_write(path, WriteStage::temporary_written);
   if (::rename(temp.c_str(), path.c_str()) != 0) system_error("cannot rename the temporary file into place");
   const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir >= 0) {
     ::fsync(dir);  // makes the rename durable; failure here cannot lose the file
     ::close(dir);
   }
-  if (write_observer()) write_observer()(path, WriteStage::completed);
+  notify_write(path, WriteStage::completed);
 }
 
 /// @brief Writes a text file atomically (see write_file_atomically()).

@@ -61,6 +61,16 @@ namespace decpomdp::train {
   return out;
 }
 
+/// @brief The run folder a resume names: the folder itself, or the run of a checkpoint file
+/// (`<run>/checkpoints/iteration-....ckpt`, else the file's own folder).
+/// @param run_dir_or_checkpoint A run folder or a checkpoint file.
+/// @return The run folder.
+[[nodiscard]] inline std::filesystem::path run_folder_of(const std::filesystem::path& run_dir_or_checkpoint) {
+  if (std::filesystem::is_directory(run_dir_or_checkpoint)) return run_dir_or_checkpoint;
+  const std::filesystem::path folder = run_dir_or_checkpoint.parent_path();
+  return folder.filename() == "checkpoints" ? folder.parent_path() : folder;
+}
+
 /// @brief The newest checkpoint of a run folder.
 /// @param run_dir The run's output folder.
 /// @return Its path, or nothing if the folder holds none.

@@ -9,7 +9,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <span>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -66,7 +65,7 @@ class CsvLog {
     if (!out_) throw std::runtime_error(path.string() + ": cannot open for writing");
     out_.flush();
     path_ = path;
-    if (nn::write_observer()) nn::write_observer()(path_, nn::WriteStage::completed);
+    nn::notify_write(path_, nn::WriteStage::completed);
   }
 
   /// @brief Whether the log is open.
@@ -84,7 +83,7 @@ class CsvLog {
     out_ << join(cells) << '\n';
     out_.flush();
     if (!out_) throw std::runtime_error(path_.string() + ": write error");
-    if (nn::write_observer()) nn::write_observer()(path_, nn::WriteStage::completed);
+    nn::notify_write(path_, nn::WriteStage::completed);
   }
 
  private:

@@ -243,8 +243,7 @@ class Trainer {
     std::filesystem::create_directories(out());
     nn::remove_temporary_files(out());
     nn::remove_temporary_files(out() / "checkpoints");
-    const std::filesystem::path source_run =
-        file.parent_path().filename() == "checkpoints" ? file.parent_path().parent_path() : file.parent_path();
+    const std::filesystem::path source_run = run_folder_of(file);
     for (const char* name : {"progress.csv", "timing.csv"}) {
       if (!keep_rows_until(source_run / name, out() / name, learner_.iterations())) {
         std::error_code ec;
@@ -600,14 +599,13 @@ class Trainer {
                      " training environments, this run has " + std::to_string(envs_.num_envs()));
       }
       // Checkpoints of earlier versions hold neither; they resume unchecked.
-      if (meta.contains("options")) {
-        const std::string changed = first_difference(meta.at("options"), output_options());
-        if (!changed.empty()) archive.fail("was written with other training options (" + changed + ")");
-      }
-      if (meta.contains("environment")) {
-        const std::string changed = first_difference(meta.at("environment"), environment_);
-        if (!changed.empty()) archive.fail("was written for other environment settings (" + changed + ")");
-      }
+      const auto refuse_changed = [&](const char* key, const nlohmann::json& now, const std::string& what) {
+        if (!meta.contains(key)) return;
+        const std::string changed = first_difference(meta.at(key), now);
+        if (!changed.empty()) archive.fail("was written " + what + " (" + changed + ")");
+      };
+      refuse_changed("options", output_options(), "with other training options");
+      refuse_changed("environment", environment_, "for other environment settings");
     } catch (const nlohmann::json::exception& e) {
       archive.fail(std::string("section 'trainer/meta': ") + e.what());
     }

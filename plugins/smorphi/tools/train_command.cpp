@@ -157,10 +157,7 @@ nlohmann::json read_json(const fs::path& path) {
 // A resumed run must keep the world it was trained in (config.json's "smorphi" section);
 // the trainer itself checks the hyperparameters, the seed and the environments' contents.
 void check_same_world(const TrainOptions& o) {
-  const fs::path from = o.resume;
-  const fs::path run = fs::is_directory(from) ? from
-                       : from.parent_path().filename() == "checkpoints" ? from.parent_path().parent_path()
-                                                                         : from.parent_path();
+  const fs::path run = decpomdp::train::run_folder_of(o.resume);
   if (!fs::exists(run / "config.json")) return;  // a checkpoint without its run folder
   const nlohmann::json recorded = read_json(run / "config.json");
   if (!recorded.contains("smorphi")) return;
