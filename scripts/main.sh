@@ -5,7 +5,8 @@
 # the last policy (20 episodes per map, random starts, dynamic obstacles on; each robot acts
 # on its own observation; actions sampled) beside the greedy planner, which knows the whole
 # map, on the three unseen test maps, the eight validation maps and 20 freshly generated
-# maps that no run has seen, and draws one trajectory per test map.
+# maps that no run has seen, and draws one trajectory per test map. With the defaults its
+# policy is the shipped 13x13-2-best.ckpt, byte for byte (it says whether it is).
 #
 #   scripts/main.sh [RUN_DIR]          (default runs/main)
 #
@@ -39,8 +40,15 @@ mkdir -p "$run"
   --mask --next-step --share-shapes --steps "$steps" --time-limit "$time_limit" --out "$run" --overwrite |
   tee "$run/train.txt"
 trained=$(awk '/^timesteps:/ {print $2}' "$run/train.txt")
+shipped=plugins/smorphi/policies/13x13-2-best.ckpt
 if ((trained < steps)); then
   echo "main: the time limit stopped training at $trained of $steps steps (a slow or busy machine); results are not those of docs/results.md"
+elif [[ $seed == 1 && $steps == 3000000 ]]; then  # the shipped policy's run (policies.json)
+  if cmp -s "$run/policy.ckpt" "$shipped"; then
+    echo "main: $run/policy.ckpt is byte for byte the shipped $shipped"
+  else
+    echo "main: $run/policy.ckpt differs from the shipped $shipped: another build level or compiler (README, *Results that reproduce*)"
+  fi
 fi
 
 # The policy file records its world options (mask, observation, robots): eval needs no other flag.

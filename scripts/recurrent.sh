@@ -8,6 +8,9 @@
 #     PPO) into a GRU student (IMITATE_SEEDS, default 5; the feed-forward student is the
 #     paper-imitate recipe of scripts/generalisation.sh);
 #   - paper-imitate-recurrent-long: the same with twice the rounds (24 of 64 episodes);
+#   - paper-imitate-recurrent-replay: 48 rounds of 64 episodes, each fit's epochs passing
+#     over 8 rounds' worth of samples drawn from all rounds (`--imitate-replay 8`), so that a
+#     round costs the same however many came before;
 #   - best-recurrent and best: the best recipe (the next-step plan and shared shapes added),
 #     PPO, GRU against feed-forward (PPO_SEEDS).
 # RECIPES picks some (default: paper-recurrent paper paper-imitate-recurrent).
@@ -49,6 +52,9 @@ for size in "${sizes[@]}"; do
         flags=(--seeds "$imitate_seeds" --imitate 12 --imitate-episodes 64 --steps 0 --set recurrent=64) ;;
       paper-imitate-recurrent-long)
         flags=(--seeds "$imitate_seeds" --imitate 24 --imitate-episodes 64 --steps 0 --set recurrent=64) ;;
+      paper-imitate-recurrent-replay)
+        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
+          --set recurrent=64) ;;
       best-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes --set recurrent=64) ;;
       best) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes) ;;
       *) echo "recurrent: unknown recipe $recipe" >&2; exit 1 ;;

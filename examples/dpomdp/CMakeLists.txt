@@ -79,7 +79,7 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_row.dpomdp
 set(_one_line "^dpomdp: [^\n]+\n$")
 decpomdp_add_program_test(example:dpomdp:error_missing_file EXPECT_FAILURE
   COMMAND ${_dpomdp} info ${CMAKE_CURRENT_BINARY_DIR}/missing.dpomdp
-  EXPECT "^dpomdp: [^\n]*missing.dpomdp:0:0: cannot open the file\n$")
+  EXPECT "^dpomdp: [^\n]*missing.dpomdp: cannot open the file\n$")
 decpomdp_add_program_test(example:dpomdp:error_row_sum EXPECT_FAILURE
   COMMAND ${_dpomdp} solve ${CMAKE_CURRENT_BINARY_DIR}/bad_row.dpomdp --horizon 2
   EXPECT "^dpomdp: [^\n]*bad_row.dpomdp:14:1: T\\(\\. \\| state 'b', joint action 'x y'\\) sums to 0.9, expected 1[^\n]*\n$")

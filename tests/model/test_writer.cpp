@@ -85,5 +85,6 @@ TEST_CASE("save_dpomdp writes a file that load_dpomdp reads", "[model][writer]")
   decpomdp::model::save_dpomdp(tiger, file);
   require_equal(tiger, decpomdp::model::load_dpomdp(file));
   std::filesystem::remove(file);
-  CHECK_THROWS_WITH(decpomdp::model::save_dpomdp(tiger, "/nonexistent/dir/x.dpomdp"), Catch::Contains("cannot open"));
+  CHECK_THROWS_WITH(decpomdp::model::save_dpomdp(tiger, "/nonexistent/dir/x.dpomdp"),
+                    Catch::Contains("/nonexistent/dir/x.dpomdp: cannot create") && Catch::Contains("No such file"));
 }

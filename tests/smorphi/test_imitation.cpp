@@ -121,3 +121,21 @@ TEST_CASE("DAgger teaches a student that covers far more than its untrained self
   INFO("coverage before " << before << " %, after " << after << " %");
   CHECK(after > before + 20.0);
 }
+
+TEST_CASE("DAgger with replay fits each round on as many samples as the newest round holds", "[smorphi][imitation]") {
+  const auto w = worlds();
+  ppo::Actors student = fresh_student(w.front());
+  decpomdp::ThreadPool pool(2);
+  std::vector<sm::DaggerReport> reports;
+  sm::DaggerOptions options;
+  options.rounds = 3;
+  options.episodes = 4;
+  options.replay = 1;
+  sm::dagger(w, student, options, 3, pool, [&](const sm::DaggerReport& r) { reports.push_back(r); });
+  REQUIRE(reports.size() == 3);
+  CHECK(reports[0].fit.last_epoch == reports[0].samples);  // the first round is all there is
+  for (std::size_t k = 1; k < 3; ++k) {
+    CHECK(reports[k].fit.samples == reports[k].samples);
+    CHECK(reports[k].fit.last_epoch == reports[k].samples - reports[k - 1].samples);
+  }
+}

@@ -274,8 +274,12 @@ std::size_t play_and_replay(const std::string& map_name, std::size_t robots, sm:
       (void)sm::run_episode(world, controller, sm::episode_seed(seed, e), sm::controller_seed(seed, e), &writer);
     }
     const sm::Trace trace = sm::load_trace(file);
+    std::ostringstream played, written;
+    played << std::ifstream(file).rdbuf();
+    sm::write_trace(written, trace);
     std::filesystem::remove(file);
     INFO(map_name << " episode " << e << " (" << controller.name() << ")");
+    CHECK(written.str() == played.str());  // a loaded trace writes back as the episode wrote it
     CHECK(trace.agents == robots);
     CHECK(trace.seed == sm::episode_seed(seed, e));
     std::vector<bool> is_fixed(robots, false);

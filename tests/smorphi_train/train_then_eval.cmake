@@ -36,6 +36,22 @@ if(_timeout)
   endif()
 endif()
 
+# Killed outright (SIGKILL: nothing runs at exit), the run's config.json already says what
+# the world was, so a resume in another world is still refused.
+if(_timeout)
+  execute_process(COMMAND ${_timeout} -s KILL 4 ${SMORPHI} train --size 13 --agents 2 --seed 3
+    --threads 2 --eval-interval 1 --eval-episodes 1 --set num_envs=2 --set batch_size=256 --set minibatch_size=128
+    --set epochs=1 --set hidden_sizes=16 --quiet --steps 1000000000 --out ${WORK}/killed
+    OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
+  file(READ ${WORK}/killed/config.json _killed_config)
+  string(JSON _window GET "${_killed_config}" smorphi window)
+  execute_process(COMMAND ${SMORPHI} train --size 13 --agents 2 --seed 3 --threads 2 --window 5 --quiet
+    --steps 1000000000 --resume ${WORK}/killed --out ${WORK}/killed OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
+  if(NOT _window EQUAL 6 OR NOT _rc EQUAL 1 OR NOT _e MATCHES "was trained in another world \\(/window: 6 before, 5 now\\)")
+    message(FATAL_ERROR "a killed run: window ${_window} in config.json; resume with another window (${_rc}): ${_o}${_e}")
+  endif()
+endif()
+
 # A folder that holds a run is never trained over without --overwrite.
 execute_process(COMMAND ${SMORPHI} ${_common} --steps 512 OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
 if(_rc EQUAL 0 OR NOT _e MATCHES "already holds a training run")

@@ -14,7 +14,7 @@
 
 using namespace testing;
 namespace train = decpomdp::train;
-namespace nn = decpomdp::nn;
+namespace io = decpomdp::io;
 using decpomdp::Budget;
 
 namespace {
@@ -36,14 +36,14 @@ void continue_run(const fs::path& dir) {
 }
 
 // Runs `work` in a forked child that stops dead at the library's `stop_at`-th write event
-// (nn::write_observer), as kill -9 would: no destructor runs, nothing buffered is flushed.
+// (io::write_observer), as kill -9 would: no destructor runs, nothing buffered is flushed.
 // Returns whether the child stopped there (false: `work` finished first).
 bool killed_at(std::size_t stop_at, const std::function<void()>& work) {
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
     std::size_t events = 0;
-    nn::write_observer() = [&](const fs::path&, nn::WriteStage) {
+    io::write_observer() = [&](const fs::path&, io::WriteStage) {
       if (++events == stop_at) ::_exit(3);
     };
     try {
@@ -100,9 +100,9 @@ std::string differences(const std::map<std::string, std::string>& got, const std
 TEST_CASE("A run killed at any write and resumed writes what an uninterrupted run writes", "[train][crash]") {
   const fs::path dir = fresh_dir("crash");
   std::size_t events = 0;
-  nn::write_observer() = [&](const fs::path&, nn::WriteStage) { ++events; };
+  io::write_observer() = [&](const fs::path&, io::WriteStage) { ++events; };
   goals_trainer(crash_options(dir)).run(Budget{budget});
-  nn::write_observer() = nullptr;
+  io::write_observer() = nullptr;
   const auto reference = outputs(dir);
   REQUIRE(reference.at("policy-best.ckpt").size() > 0);
   REQUIRE(events > 30);

@@ -90,6 +90,30 @@ TEST_CASE("Behaviour cloning is a function of its seed and continues across call
   CHECK(fitted(7, 2) != fitted(7, 1));
 }
 
+TEST_CASE("Epoch samples bound each epoch's work; by default every sample is used", "[train][imitation]") {
+  decpomdp::Rng rng{9};
+  const train::Demonstrations data = demonstrations(4000, rng);
+  const train::Demonstrations held_out = demonstrations(1000, rng);
+  auto fitted = [&](std::size_t epoch_samples, train::ImitationReport& report) {
+    ppo::Actors actors = fresh_actors(3);
+    train::Imitation imitation(actors);
+    decpomdp::Rng order{10};
+    report = imitation.fit(actors, data, {.epochs = 24, .minibatch_size = 256, .epoch_samples = epoch_samples}, order);
+    return actors;
+  };
+  train::ImitationReport all, more, quarter;
+  const ppo::Actors everything = fitted(0, all);
+  CHECK(fitted(4000, more).net(0).parameters == everything.net(0).parameters);  // as many as there are: all
+  CHECK(all.last_epoch == 4000);
+  const ppo::Actors drawn = fitted(1000, quarter);
+  CHECK(quarter.samples == 4000);
+  CHECK(quarter.last_epoch == 1000);
+  CHECK(quarter.gradient_steps == 24 * 4);  // 1000 samples in minibatches of 256
+  CHECK(all.gradient_steps == 24 * 16);
+  CHECK(drawn.net(0).parameters != everything.net(0).parameters);
+  CHECK(agreement(drawn, held_out) > 0.85);  // six passes' worth of fresh draws still learn the rule
+}
+
 TEST_CASE("Demonstrations refuse samples that do not fit", "[train][imitation]") {
   train::Demonstrations d(spaces());
   const std::vector<float> obs(5, 0.0f);
@@ -185,4 +209,17 @@ TEST_CASE("A recurrent student learns from whole episodes what a feed-forward on
   INFO("feed-forward " << feed_forward << ", recurrent " << recurrent);
   CHECK(feed_forward < 0.55);
   CHECK(recurrent > 0.97);
+
+  // Each epoch may pass over a random draw of whole episodes instead: at least the samples
+  // asked for, short of all, and what they teach is the same.
+  decpomdp::Rng init{32};
+  ppo::Actors actors(recall, true, false, {.hidden = {32}, .output_gain = 0.01, .recurrent = 16}, init);
+  train::Imitation imitation(actors);
+  decpomdp::Rng order{34};
+  const std::size_t quarter = data.labelled() / 4;
+  const train::ImitationConfig config{.epochs = 100, .minibatch_size = 256, .learning_rate = 3e-3, .epoch_samples = quarter};
+  const train::ImitationReport report = imitation.fit(actors, data, config, order);
+  CHECK(report.last_epoch >= quarter);
+  CHECK(report.last_epoch < quarter + 60);  // the last episode drawn holds fewer than 60 labels
+  CHECK(report.accuracy > 0.97);
 }

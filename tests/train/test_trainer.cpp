@@ -275,6 +275,25 @@ TEST_CASE("The run folder holds config.json and summary.json", "[train]") {
   fs::remove_all(dir);
 }
 
+TEST_CASE("A program's sections of config.json are there from the start, its summary fields at the end", "[train]") {
+  const fs::path dir = fresh_dir("sections");
+  auto trainer = goals_trainer(small_options(dir));
+  trainer.describe_run("world", {{"size", 13}});
+  CHECK_THROWS_AS(trainer.describe_run("config", 1), std::invalid_argument);  // the trainer's own
+  trainer.summarise_with([](const train::Summary& s, nlohmann::json& j) { j["steps_seen"] = s.timesteps; });
+  std::size_t iterations = 0;
+  nlohmann::json during;
+  trainer.run(Budget{512}, {.on_iteration = [&](const auto&, const auto*) {
+                if (iterations++ == 0) during = nlohmann::json::parse(read_text(dir / "config.json"));
+              }});
+  CHECK(during["world"]["size"] == 13);  // written with the trainer's fields, before any iteration ended
+  CHECK(during["config"]["batch_size"] == 256);
+  const auto summary = nlohmann::json::parse(read_text(dir / "summary.json"));
+  CHECK(summary["steps_seen"] == 512);
+  CHECK(summary["status"] == "completed");
+  fs::remove_all(dir);
+}
+
 TEST_CASE("Evaluation is deterministic and matches train::evaluate", "[train]") {
   auto trainer = goals_trainer(small_options(""));
   trainer.run(Budget{512});

@@ -34,11 +34,13 @@ class ParseError : public std::runtime_error {
  public:
   /// @brief An error at a position.
   /// @param source The file name (or another label of the text).
-  /// @param line 1-based line number.
+  /// @param line 1-based line number; 0 for the file as a whole (one that cannot be opened),
+  /// which the message then names without a position.
   /// @param column 1-based column (byte) number.
   /// @param message What is wrong and what was expected.
   ParseError(std::string source, std::size_t line, std::size_t column, std::string message)
-      : std::runtime_error(source + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + message),
+      : std::runtime_error(source + (line == 0 ? "" : ":" + std::to_string(line) + ":" + std::to_string(column)) +
+                           ": " + message),
         source_(std::move(source)),
         line_(line),
         column_(column),

@@ -5,7 +5,6 @@
 #include <charconv>
 #include <cstddef>
 #include <filesystem>
-#include <fstream>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -13,6 +12,7 @@
 #include <system_error>
 #include <vector>
 
+#include "decpomdp/atomic_file.hpp"
 #include "decpomdp/model/dec_pomdp.hpp"
 
 namespace decpomdp::model {
@@ -126,17 +126,13 @@ inline void write_dpomdp(const DecPomdp& model, std::ostream& out, const std::st
   return out.str();
 }
 
-/// @brief Writes a model to a `.dpomdp` file.
+/// @brief Writes a model to a `.dpomdp` file, atomically (io::write_text_atomically).
 /// @param model The model.
-/// @param file The file (created or replaced).
+/// @param file The file (created or replaced; its folder must exist).
 /// @param comment Optional text for a comment at the top.
-/// @throws std::runtime_error if the file cannot be written.
+/// @throws std::runtime_error with the system's reason if the file cannot be written.
 inline void save_dpomdp(const DecPomdp& model, const std::filesystem::path& file, const std::string& comment = "") {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(file.string() + ": cannot open for writing");
-  write_dpomdp(model, out, comment);
-  out.flush();
-  if (!out) throw std::runtime_error(file.string() + ": write failed");
+  io::write_text_atomically(file, to_dpomdp(model, comment));
 }
 
 }  // namespace decpomdp::model

@@ -15,9 +15,8 @@
 ///
 /// Reading checks every one of these and names the file and what is wrong: not an archive,
 /// a newer format, truncated, corrupt (checksum), a missing section or one of the wrong
-/// type or size. Writing goes to a temporary file in the same folder, which is flushed to
-/// disk and then renamed over the target, so a crash leaves either the old file or the new
-/// one, never a partial file.
+/// type or size. Writing is atomic (io::write_file_atomically): a crash leaves either the
+/// old file or the new one, never a partial file.
 #pragma once
 
 #include <array>
@@ -40,6 +39,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "decpomdp/atomic_file.hpp"
 #include "decpomdp/nn/adam.hpp"
 #include "decpomdp/nn/mlp.hpp"
 
@@ -67,105 +67,6 @@ inline constexpr std::uint32_t archive_format_version = 1;
   crc = ~crc;
   for (std::byte b : data) crc = table[(crc ^ static_cast<std::uint32_t>(b)) & 0xFFU] ^ (crc >> 8U);
   return ~crc;
-}
-
-/// @brief How far a file write has got when write_observer() hears of it.
-enum class WriteStage : std::uint8_t {
-  temporary_written,  ///< the temporary file is on disk, not yet renamed over the target
-  completed,          ///< the target holds the new content (or the new row)
-};
-
-/// @brief A test seam: called at each stage of every file the library writes (atomic
-/// writes, and each row of a run's CSV logs), with the file's path. Empty unless set; the
-/// crash-safety tests set it to stop a forked process at a chosen write, as a kill would.
-/// @return The observer, which may be assigned.
-inline std::function<void(const std::filesystem::path&, WriteStage)>& write_observer() {
-  static std::function<void(const std::filesystem::path&, WriteStage)> observer;
-  return observer;
-}
-
-/// @brief Tells write_observer(), if one is set, of a stage of a write.
-/// @param path The file written.
-/// @param stage How far the write has got.
-inline void notify_write(const std::filesystem::path& path, WriteStage stage) {
-  if (write_observer()) write_observer()(path, stage);
-}
-
-/// @brief Whether a file name is one of write_file_atomically()'s temporary files
-/// (`.NAME.tmp.PID`).
-/// @param name A file name without folder.
-/// @return true for such a name.
-[[nodiscard]] inline bool is_temporary_name(const std::string& name) {
-  const std::size_t tmp = name.rfind(".tmp.");
-  return name.size() > 1 && name.front() == '.' && tmp != std::string::npos && tmp > 1 &&
-         name.find_first_not_of("0123456789", tmp + 5) == std::string::npos && name.size() > tmp + 5;
-}
-
-/// @brief Deletes the temporary files that a process killed during write_file_atomically()
-/// left in a folder (only one process writes a run folder, so none of them is live).
-/// @param folder The folder (nothing happens if it does not exist).
-inline void remove_temporary_files(const std::filesystem::path& folder) {
-  std::error_code ec;
-  if (!std::filesystem::is_directory(folder, ec)) return;
-  std::vector<std::filesystem::path> stale;
-  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
-    if (entry.is_regular_file(ec) && is_temporary_name(entry.path().filename().string())) stale.push_back(entry.path());
-  }
-  for (const auto& p : stale) std::filesystem::remove(p, ec);
-}
-
-/// @brief Writes a file atomically: to a temporary file beside @p path, flushed to disk,
-/// then renamed over @p path (and the folder flushed), so readers and crashes see either
-/// the old content or the new, never a mix.
-/// @param path The target file; its folder must exist.
-/// @param data The content.
-/// @throws std::runtime_error with the system's reason if any step fails (the target is
-/// then unchanged and the temporary file removed).
-inline void write_file_atomically(const std::filesystem::path& path, std::span<const std::byte> data) {
-  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  std::string temp_name(1, '.');
-  temp_name += path.filename().string();
-  temp_name += ".tmp.";
-  temp_name += std::to_string(::getpid());
-  const std::filesystem::path temp = folder / temp_name;
-  auto system_error = [&](const std::string& what) {
-    const int code = errno;
-    ::unlink(temp.c_str());
-    throw std::runtime_error(path.string() + ": " + what + ": " + std::strerror(code));
-  };
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) system_error("cannot create " + temp.string());
-  std::size_t written = 0;
-  while (written < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + written, data.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      ::close(fd);
-      system_error("cannot write");
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    system_error("cannot flush to disk");
-  }
-  if (::close(fd) != 0) system_error("cannot close");
-  notify_write(path, WriteStage::temporary_written);
-  if (::rename(temp.c_str(), path.c_str()) != 0) system_error("cannot rename the temporary file into place");
-  const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);  // makes the rename durable; failure here cannot lose the file
-    ::close(dir);
-  }
-  notify_write(path, WriteStage::completed);
-}
-
-/// @brief Writes a text file atomically (see write_file_atomically()).
-/// @param path The target file; its folder must exist.
-/// @param text The content.
-/// @throws std::runtime_error with the system's reason if any step fails.
-inline void write_text_atomically(const std::filesystem::path& path, std::string_view text) {
-  write_file_atomically(path, std::as_bytes(std::span<const char>(text.data(), text.size())));
 }
 
 /// @brief Named arrays and texts, serialised with a format version and checksums.
@@ -397,11 +298,11 @@ class Archive {
     return a;
   }
 
-  /// @brief Writes the archive atomically (see write_file_atomically()).
+  /// @brief Writes the archive atomically (see io::write_file_atomically()).
   /// @param path The target file; its folder must exist.
   /// @throws std::runtime_error with the system's reason if any step fails (the target is
   /// then unchanged).
-  void write(const std::filesystem::path& path) const { write_file_atomically(path, bytes()); }
+  void write(const std::filesystem::path& path) const { io::write_file_atomically(path, bytes()); }
 
   /// @brief Reads and verifies an archive file.
   /// @param path The file.

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "decpomdp/nn/serialize.hpp"
+#include "decpomdp/atomic_file.hpp"
 
 namespace decpomdp::train {
 
@@ -175,7 +175,7 @@ inline void write_charts_svg(const std::filesystem::path& path, const std::vecto
       << "\" font-family=\"sans-serif\">\n<rect width=\"" << total << "\" height=\"" << height << "\" fill=\"white\"/>\n";
   for (std::size_t k = 0; k < charts.size(); ++k) detail::draw_chart(out, width * static_cast<double>(k), width, height, charts[k]);
   out << "</svg>\n";
-  nn::write_text_atomically(path, out.str());
+  io::write_text_atomically(path, out.str());
 }
 
 }  // namespace decpomdp::train

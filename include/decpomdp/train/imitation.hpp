@@ -169,11 +169,16 @@ struct ImitationConfig {
   double learning_rate = 1e-3;       ///< Adam step size
   double max_grad_norm = 10.0;       ///< global-norm gradient clip (0 disables)
   std::size_t sequence_length = 16;  ///< recurrent actors: steps per training sequence
+  /// Labelled samples one epoch passes over, drawn afresh at random for every epoch (whole
+  /// episodes for recurrent actors); 0 or more than there are: all of them. Bounds the cost
+  /// of a fit however many demonstrations have been gathered (DAgger's later rounds).
+  std::size_t epoch_samples = 0;
 };
 
 /// @brief What one fit() did.
 struct ImitationReport {
-  std::size_t samples = 0;         ///< demonstrations fitted
+  std::size_t samples = 0;         ///< labelled demonstrations there were to fit
+  std::size_t last_epoch = 0;      ///< labelled samples the last epoch passed over
   std::size_t gradient_steps = 0;  ///< Adam steps taken
   double loss = 0.0;               ///< mean cross-entropy over the last epoch
   double accuracy = 0.0;           ///< share of the last epoch's samples whose most likely action was the teacher's
@@ -191,14 +196,18 @@ class Imitation {
 
   /// @brief Minimises the mean cross-entropy `-log pi(teacher action | observation)` of the
   /// masked policy over the labelled demonstrations: `config.epochs` passes in a fresh random
-  /// order, each group's samples in minibatches. Deterministic for a given @p rng state.
+  /// order, each group's samples in minibatches (with `config.epoch_samples`, each pass over
+  /// that share of every group's samples, a fresh random draw). Deterministic for a given
+  /// @p rng state.
   ///
   /// Recurrent actors learn `-log pi(teacher action | the agent's episode so far)`: each
   /// agent's episode is cut into sequences of `config.sequence_length` steps, and at the
   /// start of every epoch the current network runs over every episode to give each sequence
   /// the state entering it. Minibatches are shuffled sets of whole sequences
   /// (`minibatch_size / sequence_length` of them); gradients flow back through time to the
-  /// sequence's first step, and unlabelled steps carry the state but add no loss.
+  /// sequence's first step, and unlabelled steps carry the state but add no loss. With
+  /// `config.epoch_samples`, each epoch draws whole episodes at random until it holds that
+  /// share of the group's labelled steps, and refreshes only their states.
   /// @param actors The actors (updated).
   /// @param demos The demonstrations (their spaces must be the actors').
   /// @param config The settings.
@@ -240,11 +249,12 @@ class Imitation {
       }
       log_probs_.resize(width);
       nn::Vector<float> grad(net.parameters.size());
+      const std::size_t drawn = share_of(order.size(), demos.labelled(), config.epoch_samples);
       for (std::size_t epoch = 0; epoch < config.epochs; ++epoch) {
         rng.shuffle(std::span<std::size_t>(order));
         const bool last = epoch + 1 == config.epochs;
-        for (std::size_t start = 0; start < order.size(); start += m_max) {
-          const std::size_t m = std::min(m_max, order.size() - start);
+        for (std::size_t start = 0; start < drawn; start += m_max) {
+          const std::size_t m = std::min(m_max, drawn - start);
           for (std::size_t j = 0; j < m; ++j) {
             const std::size_t i = order[start + j];
             actors.write_input(demos.observation(i), demos.agent(i), inputs_.col(static_cast<Eigen::Index>(j)).data());
@@ -274,6 +284,7 @@ class Imitation {
     nn::masked_log_softmax<float>(z, demos.mask(i), log_probs_);
     const int action = demos.action(i);
     if (last) {
+      ++report.last_epoch;
       report.loss -= log_probs_[static_cast<std::size_t>(action)];
       report.accuracy += nn::greedy<float>(z, demos.mask(i)) == action ? 1.0 : 0.0;
     }
@@ -294,11 +305,18 @@ class Imitation {
 
   // The report with the last epoch's sums turned into means.
   static ImitationReport finished(ImitationReport report) {
-    if (report.samples > 0) {
-      report.loss /= static_cast<double>(report.samples);
-      report.accuracy /= static_cast<double>(report.samples);
+    if (report.last_epoch > 0) {
+      report.loss /= static_cast<double>(report.last_epoch);
+      report.accuracy /= static_cast<double>(report.last_epoch);
     }
     return report;
+  }
+
+  // How many of a group's `count` labelled samples an epoch passes over: the group's share
+  // of `wanted` out of all `labelled` (rounded up), or all of them.
+  static std::size_t share_of(std::size_t count, std::size_t labelled, std::size_t wanted) {
+    if (wanted == 0 || wanted >= labelled) return count;
+    return std::min(count, (count * wanted + labelled - 1) / labelled);
   }
 
   // Steps [first, first + length) of one agent's episode (indices into its samples).
@@ -351,28 +369,49 @@ class Imitation {
     ImitationReport report;
     report.samples = demos.labelled();
     for (std::size_t g = 0; g < actors.groups(); ++g) {
-      const std::vector<std::vector<std::size_t>> episodes = episodes_of(actors, demos, g);
-      std::vector<Sequence> sequences;
-      for (std::size_t e = 0; e < episodes.size(); ++e) {
-        for (std::size_t first = 0; first < episodes[e].size(); first += L) {
-          sequences.push_back({e, first, std::min(L, episodes[e].size() - first)});
-        }
+      const std::vector<std::vector<std::size_t>> all_episodes = episodes_of(actors, demos, g);
+      std::vector<std::size_t> labelled_in(all_episodes.size(), 0);
+      for (std::size_t e = 0; e < all_episodes.size(); ++e) {
+        for (const std::size_t i : all_episodes[e]) labelled_in[e] += demos.action(i) >= 0;
       }
-      if (sequences.empty()) continue;
+      const std::size_t group_labelled = std::accumulate(labelled_in.begin(), labelled_in.end(), std::size_t{0});
+      const std::size_t drawn = share_of(group_labelled, demos.labelled(), config.epoch_samples);
+      std::vector<std::size_t> episode_order(all_episodes.size());
+      std::iota(episode_order.begin(), episode_order.end(), std::size_t{0});
       nn::Mlp<float>& net = actors.net(g);
       const std::size_t columns = per_batch * L;
       inputs_.resize(static_cast<Eigen::Index>(actors.input_size()), static_cast<Eigen::Index>(columns));
       starts_.assign(columns, 0);
       entering_.resize(H, static_cast<Eigen::Index>(per_batch));
-      states_.resize(H, static_cast<Eigen::Index>(sequences.size()));
       if (workspace_.capacity < static_cast<Eigen::Index>(columns) || workspace_.outputs.size() != net.spec.layer_count() ||
           workspace_.gru.capacity < static_cast<Eigen::Index>(columns)) {
         workspace_.resize(net.spec, columns);
       }
       log_probs_.resize(width);
       nn::Vector<float> grad(net.parameters.size());
-      std::vector<std::size_t> order(sequences.size());
+      std::vector<std::vector<std::size_t>> episodes;
+      std::vector<Sequence> sequences;
+      std::vector<std::size_t> order;
       for (std::size_t epoch = 0; epoch < config.epochs; ++epoch) {
+        // This epoch's episodes: all of them, or (with epoch_samples) a fresh random draw.
+        const bool draw = drawn < group_labelled;
+        if (draw || epoch == 0) {
+          if (draw) rng.shuffle(std::span<std::size_t>(episode_order));
+          episodes.clear();
+          for (std::size_t k = 0, held = 0; k < episode_order.size() && (!draw || held < drawn); ++k) {
+            episodes.push_back(all_episodes[episode_order[k]]);
+            held += labelled_in[episode_order[k]];
+          }
+          sequences.clear();
+          for (std::size_t e = 0; e < episodes.size(); ++e) {
+            for (std::size_t first = 0; first < episodes[e].size(); first += L) {
+              sequences.push_back({e, first, std::min(L, episodes[e].size() - first)});
+            }
+          }
+          states_.resize(H, static_cast<Eigen::Index>(sequences.size()));
+          order.resize(sequences.size());
+        }
+        if (sequences.empty()) break;
         refresh_states(actors, demos, episodes, sequences, net, L, per_batch);
         std::iota(order.begin(), order.end(), std::size_t{0});
         rng.shuffle(std::span<std::size_t>(order));

@@ -14,7 +14,7 @@
 #include <system_error>
 #include <vector>
 
-#include "decpomdp/nn/serialize.hpp"
+#include "decpomdp/atomic_file.hpp"
 
 namespace decpomdp::train {
 
@@ -65,7 +65,7 @@ class CsvLog {
     if (!out_) throw std::runtime_error(path.string() + ": cannot open for writing");
     out_.flush();
     path_ = path;
-    nn::notify_write(path_, nn::WriteStage::completed);
+    io::notify_write(path_, io::WriteStage::completed);
   }
 
   /// @brief Whether the log is open.
@@ -83,7 +83,7 @@ class CsvLog {
     out_ << join(cells) << '\n';
     out_.flush();
     if (!out_) throw std::runtime_error(path_.string() + ": write error");
-    nn::notify_write(path_, nn::WriteStage::completed);
+    io::notify_write(path_, io::WriteStage::completed);
   }
 
  private:
@@ -136,7 +136,7 @@ inline bool keep_rows_until(const std::filesystem::path& from, const std::filesy
   if (kept.empty()) return false;
   std::string text;
   for (const std::string& line : kept) text += line + '\n';
-  nn::write_text_atomically(to, text);
+  io::write_text_atomically(to, text);
   return true;
 }
 

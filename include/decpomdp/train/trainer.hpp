@@ -179,6 +179,20 @@ class Trainer {
   /// Policy::environment()).
   /// @param description Any JSON value.
   void describe_environment(nlohmann::json description) { environment_ = std::move(description); }
+  /// @brief Adds a section to `config.json` (what a program built on the trainer records of
+  /// its run, such as the world it trains in). It is written with the trainer's own fields
+  /// whenever `config.json` is, so the file holds it from the start of the run.
+  /// @param name The section's key (not one of the trainer's own).
+  /// @param section Any JSON value.
+  /// @throws std::invalid_argument for one of the trainer's keys.
+  void describe_run(const std::string& name, nlohmann::json section) {
+    if (config_json().contains(name)) throw std::invalid_argument("Trainer::describe_run: '" + name + "' is the trainer's own");
+    run_sections_[name] = std::move(section);
+  }
+  /// @brief Sets a function that adds fields to `summary.json` before it is written (one
+  /// atomic write, so the file never lacks them).
+  /// @param add Called with the summary and its JSON, which it may extend.
+  void summarise_with(std::function<void(const Summary&, nlohmann::json&)> add) { summarise_with_ = std::move(add); }
   /// @brief Sets how evaluations are ranked: each one that beats the best so far becomes
   /// the best, and `policy-best.ckpt` is written from it. Default: higher_greedy_return.
   /// @param order The ranking; the best so far is part of every checkpoint, so a resumed
@@ -197,8 +211,8 @@ class Trainer {
     if (holds_run && !options_.overwrite) {
       throw std::runtime_error(dir.string() + " already holds a training run; resume it or set overwrite");
     }
-    nn::remove_temporary_files(dir);
-    nn::remove_temporary_files(dir / "checkpoints");
+    io::remove_temporary_files(dir);
+    io::remove_temporary_files(dir / "checkpoints");
     for (const char* name : {"progress.csv", "timing.csv", "summary.json", "config.json", "policy.ckpt", "policy-best.ckpt"}) {
       std::error_code ec;
       std::filesystem::remove(dir / name, ec);
@@ -241,8 +255,8 @@ class Trainer {
     started_ = true;
     if (!writes()) return;
     std::filesystem::create_directories(out());
-    nn::remove_temporary_files(out());
-    nn::remove_temporary_files(out() / "checkpoints");
+    io::remove_temporary_files(out());
+    io::remove_temporary_files(out() / "checkpoints");
     const std::filesystem::path source_run = run_folder_of(file);
     for (const char* name : {"progress.csv", "timing.csv"}) {
       if (!keep_rows_until(source_run / name, out() / name, learner_.iterations())) {
@@ -351,8 +365,9 @@ class Trainer {
       summary.checkpoint = last_checkpoint_;
       summary.policy = out() / "policy.ckpt";
       policy().save(summary.policy);
-      const std::string text = summary_json(summary).dump(2) + "\n";
-      nn::write_text_atomically(out() / "summary.json", text);
+      nlohmann::json summary_file = summary_json(summary);
+      if (summarise_with_) summarise_with_(summary, summary_file);
+      io::write_text_atomically(out() / "summary.json", summary_file.dump(2) + "\n");
     }
     if (status == "interrupted") {
       progress.message(summary.checkpoint.empty()
@@ -417,19 +432,24 @@ class Trainer {
     }
   }
 
+  nlohmann::json config_json() const {
+    return {{"algorithm", std::string(Learner::name())},
+            {"library_version", std::string(version_string)},
+            {"config", reflect::to_json(config_)},
+            {"options", reflect::to_json(options_)},
+            {"spaces", to_json(learner_.spaces())},
+            {"metrics", metric_names_},
+            {"train_envs", envs_.num_envs()},
+            {"eval_envs", evaluator_.size()}};
+  }
+
   void write_config() {
     if (metric_names_.empty()) read_metric_names();
-    const nlohmann::json j = {{"algorithm", std::string(Learner::name())},
-                              {"library_version", std::string(version_string)},
-                              {"config", reflect::to_json(config_)},
-                              {"options", reflect::to_json(options_)},
-                              {"spaces", to_json(learner_.spaces())},
-                              {"metrics", metric_names_},
-                              {"train_envs", envs_.num_envs()},
-                              {"eval_envs", evaluator_.size()}};
+    nlohmann::json j = config_json();
+    j.update(run_sections_);
     const std::string text = j.dump(2) + "\n";
     std::filesystem::create_directories(out());
-    nn::write_text_atomically(out() / "config.json", text);
+    io::write_text_atomically(out() / "config.json", text);
     config_written_ = true;
   }
 
@@ -677,6 +697,8 @@ class Trainer {
   Evaluator<Env> evaluator_;
   std::vector<std::string> metric_names_;
   nlohmann::json environment_;  // describe_environment(), saved with every policy file
+  nlohmann::json run_sections_ = nlohmann::json::object();  // describe_run(), in config.json
+  std::function<void(const Summary&, nlohmann::json&)> summarise_with_;
   EvaluationOrder best_order_ = higher_greedy_return;
   bool started_ = false;
   bool output_prepared_ = false;

@@ -124,13 +124,14 @@ struct TrainOptions : WorldFlags {
   std::size_t imitate = 0;            ///< DAgger rounds from the greedy planner before PPO (0: none)
   std::size_t imitate_episodes = 32;  ///< episodes per DAgger round
   std::size_t imitate_epochs = 10;    ///< behaviour-cloning epochs after each round
+  std::size_t imitate_replay = 0;     ///< rounds' worth of samples per epoch (0: all rounds' samples)
   std::string out;
   std::string resume;  ///< run folder or checkpoint to continue
   bool overwrite = false;
   bool quiet = false;
 };
 
-/// Registers --imitate, --imitate-episodes and --imitate-epochs (DAgger from the greedy
+/// Registers --imitate, --imitate-episodes, --imitate-epochs and --imitate-replay (DAgger from the greedy
 /// planner before PPO), shared by `train` and `compare`.
 void add_imitation_flags(CLI::App& command, TrainOptions& options);
 

@@ -388,9 +388,9 @@ void run_compare(CompareOptions o) {
     }
   }
   fs::create_directories(out);
-  decpomdp::nn::write_text_atomically(out / "compare.json", summary.dump(2) + "\n");
-  decpomdp::nn::write_text_atomically(out / "marl_eval.json", marl.dump() + "\n");
-  decpomdp::nn::write_text_atomically(out / "table.md", table.str());
+  decpomdp::io::write_text_atomically(out / "compare.json", summary.dump(2) + "\n");
+  decpomdp::io::write_text_atomically(out / "marl_eval.json", marl.dump() + "\n");
+  decpomdp::io::write_text_atomically(out / "table.md", table.str());
 
   std::vector<decpomdp::train::Curve> returns, coverage;
   for (std::size_t a = 0; a < o.algos.size(); ++a) {

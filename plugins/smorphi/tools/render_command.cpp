@@ -1,9 +1,10 @@
 // smorphi render --trace FILE --out FILE.svg
-#include <fstream>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
+#include <decpomdp/atomic_file.hpp>
 #include <decpomdp/smorphi/render.hpp>
 #include <decpomdp/smorphi/trace.hpp>
 
@@ -21,10 +22,11 @@ struct RenderOptions {
 
 void run_render(const RenderOptions& o) {
   const sm::Trace trace = sm::load_trace(o.trace);
-  std::ofstream out(o.out);
-  if (!out) throw UsageError("--out: cannot write " + o.out);
-  out << sm::render_svg(trace);
-  if (!out.flush()) throw UsageError("--out: write failed for " + o.out);
+  try {
+    decpomdp::io::write_text_atomically(o.out, sm::render_svg(trace));
+  } catch (const std::runtime_error& e) {
+    throw UsageError(std::string("--out: ") + e.what());
+  }
   std::cout << "wrote " << o.out << "\n";
 }
 

@@ -1,6 +1,6 @@
 // smorphi train [--map FILE | --size 13|16|18|20 [--generated]] [--agents N] [--algo mappo|ippo]
 //               [--preset NAME] [--set FIELD=VALUE]... [--steps N] [--threads T] [--seed S]
-//               [world flags] [--imitate ROUNDS [--imitate-episodes E] [--imitate-epochs K]]
+//               [world flags] [--imitate ROUNDS [--imitate-episodes E] [--imitate-epochs K] [--imitate-replay R]]
 //               [--time-limit S] --out DIR [--resume DIR | --overwrite]
 //
 // Trains on the training maps of a size (one world per map, repeated over the workers;
@@ -108,6 +108,7 @@ nlohmann::json world_section(const TrainOptions& o) {
                       {"rounds", o.imitate},
                       {"episodes", o.imitate_episodes},
                       {"epochs", o.imitate_epochs}};
+    if (o.imitate_replay > 0) s["imitation"]["replay"] = o.imitate_replay;  // absent: older runs resume as before
   }
   s["time_limit"] = o.time_limit;
   return s;
@@ -122,6 +123,7 @@ void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds,
   dagger.rounds = o.imitate;
   dagger.episodes = o.imitate_episodes;
   dagger.fit.epochs = o.imitate_epochs;
+  dagger.replay = o.imitate_replay;
   dagger.fit.sequence_length = trainer.config().recurrent_chunk;  // a recurrent student learns from sequences as PPO does
   decpomdp::ThreadPool pool(o.threads);
   trainer.prepare_output();
@@ -170,10 +172,6 @@ void check_same_world(const TrainOptions& o) {
     throw UsageError("--resume: " + run.string() + " was trained in another world (" + changed +
                      "); give the options it was trained with");
   }
-}
-
-void write_json(const fs::path& path, const nlohmann::json& j) {
-  decpomdp::nn::write_text_atomically(path, j.dump(2) + "\n");
 }
 
 }  // namespace
@@ -228,6 +226,11 @@ TrainResult train_team(const TrainOptions& o) {
       const double b = coverage_of(best.sampled);
       return c > b || (c == b && e.sampled.mean_return > best.sampled.mean_return);
     });
+    trainer.describe_run("smorphi", world_section(o));  // config.json says what the world was from the start
+    trainer.summarise_with([&](const decpomdp::train::Summary& s, nlohmann::json& j) {
+      j["best_sampled_coverage"] = s.best ? coverage_of(s.best->sampled) : 0.0;
+      j["policy_best"] = (dir / "policy-best.ckpt").string();
+    });
     if (!o.resume.empty()) {
       check_same_world(o);
       trainer.resume(o.resume);
@@ -247,17 +250,6 @@ TrainResult train_team(const TrainOptions& o) {
     }
     if (!fs::exists(dir / "policy-best.ckpt")) trainer.policy().save(dir / "policy-best.ckpt");  // no evaluation maps
     const double best_coverage = summary.best ? coverage_of(summary.best->sampled) : 0.0;
-
-    // config.json: the trainer's, plus what the world was.
-    nlohmann::json config_json = read_json(dir / "config.json");
-    config_json["smorphi"] = world_section(o);
-    write_json(dir / "config.json", config_json);
-
-    // summary.json: the trainer's, plus the best evaluation's coverage.
-    nlohmann::json summary_json = read_json(dir / "summary.json");
-    summary_json["best_sampled_coverage"] = best_coverage;
-    summary_json["policy_best"] = (dir / "policy-best.ckpt").string();
-    write_json(dir / "summary.json", summary_json);
     decpomdp::train::write_charts_svg(
         dir / "curves.svg",
         {{"mean episode return", "timesteps", {decpomdp::train::progress_column(dir / "progress.csv", "mean_return")}},
@@ -299,6 +291,11 @@ void add_imitation_flags(CLI::App& c, TrainOptions& o) {
   c.add_option("--imitate-epochs", o.imitate_epochs, "Behaviour-cloning epochs after each DAgger round")
       ->capture_default_str()
       ->check(whole_number(true));
+  c.add_option("--imitate-replay", o.imitate_replay,
+               "Each behaviour-cloning epoch passes over R rounds' worth of samples drawn from all rounds "
+               "(a round then costs the same however many came before); 0: every sample")
+      ->capture_default_str()
+      ->check(whole_number(false));
 }
 
 void add_train_command(CLI::App& app) {

@@ -20,6 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "decpomdp/atomic_file.hpp"
+
 namespace decpomdp::smorphi {
 
 /// @brief A cell, or an offset between cells, in grid coordinates (`x` right, `y` down).
@@ -369,15 +371,10 @@ inline std::string format_map(const Grid& grid) {
   return out;
 }
 
-/// @brief Writes a grid as a MovingAI map file.
+/// @brief Writes a grid as a MovingAI map file, atomically (io::write_text_atomically).
 /// @param grid The grid.
-/// @param path The file (overwritten).
-/// @throws std::runtime_error if the file cannot be written.
-inline void save_map(const Grid& grid, const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error(path.string() + ": cannot open for writing");
-  out << format_map(grid);
-  if (!out.flush()) throw std::runtime_error(path.string() + ": write failed");
-}
+/// @param path The file (replaced; its folder must exist).
+/// @throws std::runtime_error with the system's reason if the file cannot be written.
+inline void save_map(const Grid& grid, const std::filesystem::path& path) { io::write_text_atomically(path, format_map(grid)); }
 
 }  // namespace decpomdp::smorphi

@@ -135,6 +135,11 @@ struct DaggerOptions {
   std::size_t rounds = 4;                ///< rounds (round k: the teacher acts with chance 0.5^k)
   std::size_t episodes = 32;             ///< episodes per round
   train::ImitationConfig fit;            ///< behaviour cloning after each round
+  /// Each epoch of a fit passes over this many rounds' worth of samples (the newest round's
+  /// count times replay), drawn at random from all rounds, so that a round costs the same
+  /// however many came before; 0: every sample, each epoch (the cost then grows with the
+  /// rounds, the whole run with their square). Overrides fit.epoch_samples.
+  std::size_t replay = 0;
   GreedyOptions teacher;                 ///< the planner's settings
 };
 
@@ -176,7 +181,9 @@ void dagger(const std::vector<BasicWorld<Reward>>& worlds, ppo::Actors& student,
     report.unlearnable = round.unlearnable;
     report.success_rate = round.episodes.success_rate;
     report.mean_steps = round.episodes.mean_steps;
-    report.fit = imitation.fit(student, all, options.fit, fit_rng);
+    train::ImitationConfig fit = options.fit;
+    if (options.replay > 0) fit.epoch_samples = options.replay * round.demonstrations.labelled();
+    report.fit = imitation.fit(student, all, fit, fit_rng);
     if (on_round) on_round(report);
   }
 }

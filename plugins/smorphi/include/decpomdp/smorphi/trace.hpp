@@ -1,6 +1,7 @@
 /// @file trace.hpp
 /// @brief The episode trace of spec section 9 (JSON Lines, format `smorphi-trace/1`): a
-/// writer that observes an episode and a reader that checks and loads a trace file.
+/// writer that observes an episode, a reader that checks and loads a trace file, and
+/// write_trace() that writes a loaded trace back.
 ///
 /// Lines, in order: one `header`, one `reset`, one `step` per step, one `end`. Cells are
 /// `[x, y]`; robots list their modules in M1..M4 order; `covered` counts covered coverable
@@ -29,108 +30,6 @@ namespace decpomdp::smorphi {
 
 /// @brief The trace format's name, written in every header.
 inline constexpr const char* trace_format = "smorphi-trace/1";
-
-/// @brief Writes an episode's trace to a stream as it is played.
-class TraceWriter final : public EpisodeObserver {
- public:
-  /// @brief A writer to a stream that must outlive it.
-  /// @param out The stream.
-  explicit TraceWriter(std::ostream& out) : out_(&out) {}
-
-  /// @brief Writes the header and the reset line.
-  /// @param world The world after its reset.
-  /// @param seed The reset seed.
-  void on_reset(const WorldState& world, std::uint64_t seed) override {
-    const MapData& map = *world.map;
-    json narrow = json::array();
-    for (std::int32_t c : map.narrow_cells()) narrow.push_back(cell_json(map, c));
-    json header = json::object();
-    header["type"] = "header";
-    header["format"] = trace_format;
-    header["width"] = map.width();
-    header["height"] = map.height();
-    header["rows"] = map.grid().rows();
-    header["agents"] = world.robots();
-    header["seed"] = seed;
-    header["max_steps"] = world.max_steps;
-    header["coverable"] = map.coverable_count();
-    header["narrow"] = std::move(narrow);
-    write(header);
-    json reset = json::object();
-    reset["type"] = "reset";
-    add_positions(reset, world);
-    reset["covered"] = world.covered_count;
-    reset["coverage"] = world.coverage();
-    write(reset);
-  }
-
-  /// @brief Writes a step line.
-  /// @param world The world after the step.
-  /// @param actions The joint action.
-  /// @param events What the step recorded.
-  /// @param rewards Each robot's reward.
-  void on_step(const WorldState& world, std::span<const int> actions, const StepEvents& events,
-               std::span<const float> rewards) override {
-    json step = json::object();
-    step["type"] = "step";
-    step["t"] = world.t;
-    step["actions"] = std::vector<int>(actions.begin(), actions.end());
-    json legal = json::array();
-    for (const RobotEvents& e : events.robots) legal.push_back(e.legal);
-    step["legal"] = std::move(legal);
-    add_positions(step, world);
-    json r = json::array();
-    for (float x : rewards) r.push_back(static_cast<double>(x));
-    step["rewards"] = std::move(r);
-    step["covered"] = world.covered_count;
-    step["coverage"] = world.coverage();
-    write(step);
-  }
-
-  /// @brief Writes the end line.
-  /// @param result The episode's summary.
-  void on_end(const EpisodeResult& result) override {
-    json end = json::object();
-    end["type"] = "end";
-    end["steps"] = result.steps;
-    end["coverage"] = result.coverage;
-    end["terminated"] = result.terminated;
-    end["truncated"] = result.truncated;
-    end["return"] = result.total_return;
-    write(end);
-    out_->flush();
-  }
-
- private:
-  // Keys keep their insertion order, which is the order of the spec's examples.
-  using json = nlohmann::ordered_json;
-
-  static json cell_json(const MapData& map, std::int32_t c) {
-    const Cell cell = map.grid().cell(static_cast<std::size_t>(c));
-    return json::array({cell.x, cell.y});
-  }
-
-  static void add_positions(json& j, const WorldState& world) {
-    const MapData& map = *world.map;
-    json robots = json::array();
-    for (std::size_t r = 0; r < world.robots(); ++r) {
-      json cells = json::array();
-      for (std::int32_t c : world.robot_cells(r)) cells.push_back(cell_json(map, c));
-      json robot = json::object();
-      robot["shape"] = map.shapes().shape(world.poses[r].shape).name;
-      robot["cells"] = std::move(cells);
-      robots.push_back(std::move(robot));
-    }
-    json dynamic = json::array();
-    for (std::int32_t c : world.dynamic) dynamic.push_back(cell_json(map, c));
-    j["robots"] = std::move(robots);
-    j["dynamic"] = std::move(dynamic);
-  }
-
-  void write(const json& j) { *out_ << j.dump() << '\n'; }
-
-  std::ostream* out_;
-};
 
 /// @brief A malformed trace; the message names the file and line.
 class TraceError : public std::runtime_error {
@@ -173,6 +72,157 @@ struct Trace {
   bool terminated = false;         ///< the end line's flag
   bool truncated = false;          ///< the end line's flag
   double total_return = 0.0;       ///< the end line's return
+};
+
+namespace detail {
+
+// Keys keep their insertion order, which is the order of the spec's examples.
+using trace_json = nlohmann::ordered_json;
+
+inline trace_json cells_json(const std::vector<Cell>& cells) {
+  trace_json out = trace_json::array();
+  for (const Cell& c : cells) out.push_back(trace_json::array({c.x, c.y}));
+  return out;
+}
+
+inline trace_json header_json(const Trace& trace) {
+  trace_json header = trace_json::object();
+  header["type"] = "header";
+  header["format"] = trace_format;
+  header["width"] = trace.width;
+  header["height"] = trace.height;
+  header["rows"] = trace.rows;
+  header["agents"] = trace.agents;
+  header["seed"] = trace.seed;
+  header["max_steps"] = trace.max_steps;
+  header["coverable"] = trace.coverable;
+  header["narrow"] = cells_json(trace.narrow);
+  return header;
+}
+
+// A reset line (step false) or a step line.
+inline trace_json frame_json(const TraceFrame& f, bool step) {
+  trace_json j = trace_json::object();
+  j["type"] = step ? "step" : "reset";
+  if (step) {
+    j["t"] = f.t;
+    j["actions"] = f.actions;
+    j["legal"] = f.legal;
+  }
+  trace_json robots = trace_json::array();
+  for (const TraceRobot& r : f.robots) {
+    trace_json robot = trace_json::object();
+    robot["shape"] = r.shape;
+    robot["cells"] = cells_json(r.cells);
+    robots.push_back(std::move(robot));
+  }
+  j["robots"] = std::move(robots);
+  j["dynamic"] = cells_json(f.dynamic);
+  if (step) j["rewards"] = f.rewards;
+  j["covered"] = f.covered;
+  j["coverage"] = f.coverage;
+  return j;
+}
+
+inline trace_json end_json(const Trace& trace) {
+  trace_json end = trace_json::object();
+  end["type"] = "end";
+  end["steps"] = trace.end_steps;
+  end["coverage"] = trace.end_coverage;
+  end["terminated"] = trace.terminated;
+  end["truncated"] = trace.truncated;
+  end["return"] = trace.total_return;
+  return end;
+}
+
+inline void write_line(std::ostream& out, const trace_json& j) { out << j.dump() << '\n'; }
+
+}  // namespace detail
+
+/// @brief Writes a whole trace in the format parse_trace() reads (what it reads, it writes
+/// back line for line).
+/// @param out The stream.
+/// @param trace The trace.
+inline void write_trace(std::ostream& out, const Trace& trace) {
+  detail::write_line(out, detail::header_json(trace));
+  detail::write_line(out, detail::frame_json(trace.reset, false));
+  for (const TraceFrame& f : trace.steps) detail::write_line(out, detail::frame_json(f, true));
+  detail::write_line(out, detail::end_json(trace));
+}
+
+/// @brief Writes an episode's trace to a stream as it is played, line by line (the lines
+/// of write_trace()).
+class TraceWriter final : public EpisodeObserver {
+ public:
+  /// @brief A writer to a stream that must outlive it.
+  /// @param out The stream.
+  explicit TraceWriter(std::ostream& out) : out_(&out) {}
+
+  /// @brief Writes the header and the reset line.
+  /// @param world The world after its reset.
+  /// @param seed The reset seed.
+  void on_reset(const WorldState& world, std::uint64_t seed) override {
+    const MapData& map = *world.map;
+    header_ = Trace{};
+    header_.width = map.width();
+    header_.height = map.height();
+    header_.rows = map.grid().rows();
+    header_.agents = world.robots();
+    header_.seed = seed;
+    header_.max_steps = world.max_steps;
+    header_.coverable = map.coverable_count();
+    for (std::int32_t c : map.narrow_cells()) header_.narrow.push_back(cell_of(map, c));
+    detail::write_line(*out_, detail::header_json(header_));
+    detail::write_line(*out_, detail::frame_json(frame_of(world), false));
+  }
+
+  /// @brief Writes a step line.
+  /// @param world The world after the step.
+  /// @param actions The joint action.
+  /// @param events What the step recorded.
+  /// @param rewards Each robot's reward.
+  void on_step(const WorldState& world, std::span<const int> actions, const StepEvents& events,
+               std::span<const float> rewards) override {
+    TraceFrame f = frame_of(world);
+    f.t = world.t;
+    f.actions.assign(actions.begin(), actions.end());
+    for (const RobotEvents& e : events.robots) f.legal.push_back(e.legal);
+    for (float x : rewards) f.rewards.push_back(static_cast<double>(x));
+    detail::write_line(*out_, detail::frame_json(f, true));
+  }
+
+  /// @brief Writes the end line.
+  /// @param result The episode's summary.
+  void on_end(const EpisodeResult& result) override {
+    header_.end_steps = result.steps;
+    header_.end_coverage = result.coverage;
+    header_.terminated = result.terminated;
+    header_.truncated = result.truncated;
+    header_.total_return = result.total_return;
+    detail::write_line(*out_, detail::end_json(header_));
+    out_->flush();
+  }
+
+ private:
+  static Cell cell_of(const MapData& map, std::int32_t c) { return map.grid().cell(static_cast<std::size_t>(c)); }
+
+  // The robots, dynamic obstacles and coverage of a reset or step line.
+  static TraceFrame frame_of(const WorldState& world) {
+    const MapData& map = *world.map;
+    TraceFrame f;
+    for (std::size_t r = 0; r < world.robots(); ++r) {
+      TraceRobot robot{map.shapes().shape(world.poses[r].shape).name, {}};
+      for (std::int32_t c : world.robot_cells(r)) robot.cells.push_back(cell_of(map, c));
+      f.robots.push_back(std::move(robot));
+    }
+    for (std::int32_t c : world.dynamic) f.dynamic.push_back(cell_of(map, c));
+    f.covered = world.covered_count;
+    f.coverage = world.coverage();
+    return f;
+  }
+
+  std::ostream* out_;
+  Trace header_;  // the header's and the end line's fields (no frames)
 };
 
 /// @brief Largest map side a trace may declare (a bound checked before anything is allocated).
