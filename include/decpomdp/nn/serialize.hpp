@@ -21,13 +21,11 @@
 
 #include <array>
 #include <bit>
-#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <map>
 #include <span>
 #include <stdexcept>
@@ -35,9 +33,6 @@
 #include <string_view>
 #include <type_traits>
 #include <vector>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 #include "decpomdp/atomic_file.hpp"
 #include "decpomdp/nn/adam.hpp"
