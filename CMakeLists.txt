@@ -29,6 +29,8 @@ option(DECPOMDP_NATIVE "Compile this project's programs for the build machine's 
 set(DECPOMDP_ARCH "x86-64-v3" CACHE STRING
   "Instruction level of this project's programs on x86-64 when DECPOMDP_NATIVE is off (empty: the compiler's default)")
 option(DECPOMDP_WERROR "Treat warnings in this project's programs as errors" OFF)
+set(DECPOMDP_MPI "AUTO" CACHE STRING
+  "The MPI side (the decpomdp::mpi target, mpirun support in the programs and its tests): ON, OFF or AUTO (where MPI is found)")
 set(DECPOMDP_SANITIZE "" CACHE STRING "Sanitizers for this project's programs, e.g. address,undefined")
 set(DECPOMDP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
   "Optional benchmark data (for example dpomdp/*.dpomdp); tests that need it skip when it is absent")
@@ -54,6 +56,28 @@ target_include_directories(decpomdp INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(decpomdp INTERFACE cxx_std_20)
 target_link_libraries(decpomdp INTERFACE Eigen3::Eigen Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
+
+# Optional: MPI for data-parallel training and distributed sweeps (distributed/mpi.hpp).
+set(DECPOMDP_HAS_MPI OFF)
+set(MPI_CXX_SKIP_MPICXX ON)  # MPI's C interface, from C++: no C++ bindings to link
+if(DECPOMDP_MPI STREQUAL "AUTO")
+  find_package(MPI COMPONENTS CXX QUIET)
+  set(DECPOMDP_HAS_MPI ${MPI_CXX_FOUND})
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "decpomdp: MPI not found; building without it (install libopenmpi-dev for mpirun support)")
+  endif()
+elseif(DECPOMDP_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  set(DECPOMDP_HAS_MPI ON)
+endif()
+if(DECPOMDP_HAS_MPI)
+  add_library(decpomdp_mpi INTERFACE)
+  add_library(decpomdp::mpi ALIAS decpomdp_mpi)
+  set_target_properties(decpomdp_mpi PROPERTIES EXPORT_NAME mpi)
+  target_link_libraries(decpomdp_mpi INTERFACE decpomdp::decpomdp MPI::MPI_CXX)
+  target_compile_definitions(decpomdp_mpi INTERFACE DECPOMDP_WITH_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  install(TARGETS decpomdp_mpi EXPORT decpomdpTargets)
+endif()
 
 # Settings for the programs this project builds (tests, examples, tools, benchmarks), never
 # for consumers of the installed targets.

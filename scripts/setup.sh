@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages the build needs, when they are missing.
 #   scripts/setup.sh [extra packages...]
 set -euo pipefail
-packages=(cmake ninja-build g++ libeigen3-dev libboost-dev nlohmann-json3-dev libcli11-dev catch2 doxygen graphviz "$@")
+packages=(cmake ninja-build g++ libeigen3-dev libboost-dev nlohmann-json3-dev libcli11-dev catch2 doxygen graphviz
+  libopenmpi-dev openmpi-bin "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")

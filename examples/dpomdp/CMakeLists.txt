@@ -2,7 +2,8 @@
 # project's Dec-Tiger (and on shared benchmark files when DECPOMDP_SHARED_DATA_DIR has them).
 find_package(CLI11 2.1 REQUIRED)
 add_executable(dpomdp main.cpp train.cpp)
-target_link_libraries(dpomdp PRIVATE decpomdp::decpomdp decpomdp_program_options CLI11::CLI11)
+target_link_libraries(dpomdp PRIVATE decpomdp::decpomdp decpomdp_program_options CLI11::CLI11
+  $<TARGET_NAME_IF_EXISTS:decpomdp::mpi>)
 if(DECPOMDP_BUILD_TOOLS)
   install(TARGETS dpomdp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

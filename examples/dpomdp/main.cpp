@@ -20,6 +20,7 @@
 #include <exception>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -29,6 +30,7 @@
 
 #include <decpomdp/model.hpp>
 
+#include "processes.hpp"
 #include "train.hpp"
 #include "whole_number.hpp"
 
@@ -330,7 +332,9 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  std::unique_ptr<program::Processes> processes;  // under mpirun: `train` spread over the ranks
   try {
+    processes = std::make_unique<program::Processes>(argc, argv);
     if (*info_cmd) return info(info_file, info_json);
     if (*solve_cmd) {
       if (*solve_discount_opt) solve_args.discount = solve_discount;
@@ -346,6 +350,7 @@ int main(int argc, char** argv) {
     return evaluate(eval_file, eval_policy, eval_horizon, discount, eval_json);
   } catch (const std::exception& e) {
     std::cerr << "dpomdp: " << first_line(e.what()) << '\n';
+    program::Processes::end_all_after_error(1);
     return 1;
   }
 }

@@ -27,6 +27,8 @@
 #include <decpomdp/mappo.hpp>
 #include <decpomdp/model.hpp>
 
+#include "processes.hpp"
+
 namespace dpomdp_train {
 namespace {
 
@@ -174,6 +176,7 @@ int train(const TrainArgs& a) {
   const auto run = [&]<class E>(const E& e) {
     decpomdp::with_algorithm(a.algo, [&]<class A>(std::type_identity<A>) {
       decpomdp::train::Trainer<E, A> trainer(std::vector<E>(config.num_envs, e), {}, config, options);
+      trainer.spread_over(program::Processes::group());
       summary = trainer.run(decpomdp::Budget{a.steps});
       learned = extract(trainer.policy(), e);
     });
@@ -185,6 +188,7 @@ int train(const TrainArgs& a) {
     std::cerr << "dpomdp: training interrupted after " << summary.timesteps << " timesteps; nothing evaluated\n";
     return 130;
   }
+  if (program::Processes::group().rank() != 0) return 0;  // rank 0 reports
   const double train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double value = dm::evaluate(*model, learned, a.horizon, discount);
   std::optional<dm::Solution> best;

@@ -3,13 +3,16 @@
 ///
 /// Environment `i` plays episode `k` with the seed `seeds.child(i).child(k)`, and each
 /// environment writes only its own slices of the shared buffers, so every result is
-/// bit-identical for any number of threads.
+/// bit-identical for any number of threads. Spread over processes (spread_over()), each
+/// process steps its block of the environments and every process then holds every
+/// environment's results, so the same holds for any split over processes.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -17,6 +20,7 @@
 #include <vector>
 
 #include "decpomdp/concepts.hpp"
+#include "decpomdp/distributed/group.hpp"
 #include "decpomdp/random.hpp"
 #include "decpomdp/thread_pool.hpp"
 
@@ -108,10 +112,21 @@ class VectorEnv {
   /// @return The action count.
   [[nodiscard]] std::size_t max_action_count() const noexcept { return max_actions_; }
 
+  /// @brief Spreads the environments over processes: from now on this process steps only
+  /// its block of them (Group::block()), and every step, reset and restore hands each
+  /// environment's observations, states, masks, rewards, outcomes and episode records to
+  /// every process. An environment of another process's block is never stepped here, so
+  /// env(e) of one is stale. Every process must make the same calls.
+  /// @param group The processes; must outlive this object.
+  void spread_over(distributed::Group& group) { group_ = &group; }
+
   /// @brief Starts episode 0 in every environment.
   void reset() {
     std::fill(episodes_started_.begin(), episodes_started_.end(), 0);
-    pool_->parallel_for(envs_.size(), [this](std::size_t e) { begin_episode(e); });
+    for (std::vector<int>& a : actions_) a.clear();
+    const distributed::Block mine = group_->block(envs_.size());
+    pool_->parallel_for(mine.size(), [&](std::size_t i) { begin_episode(mine.begin + i); });
+    share_results({});
   }
 
   /// @brief Steps every environment once; ended episodes are recorded and restarted.
@@ -121,8 +136,12 @@ class VectorEnv {
       throw std::invalid_argument("VectorEnv::step: expected " + std::to_string(envs_.size() * agents_) +
                                   " actions, got " + std::to_string(joint_actions.size()));
     }
-    pool_->parallel_for(envs_.size(),
-                        [&](std::size_t e) { step_one(e, joint_actions.subspan(e * agents_, agents_)); });
+    const distributed::Block mine = group_->block(envs_.size());
+    pool_->parallel_for(mine.size(), [&](std::size_t i) {
+      const std::size_t e = mine.begin + i;
+      step_one(e, joint_actions.subspan(e * agents_, agents_));
+    });
+    share_results(joint_actions);
   }
 
   /// @brief Current observations, `num_envs() * num_agents()` rows of observation_size().
@@ -183,7 +202,35 @@ class VectorEnv {
         throw std::invalid_argument("VectorEnv::restore: snapshot of env " + std::to_string(e) + " is malformed");
       }
     }
-    pool_->parallel_for(n, [&](std::size_t e) {
+    const distributed::Block mine = group_->block(n);
+    std::exception_ptr error;  // spread, the other processes must still hear of it
+    try {
+      replay(snap, mine);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    if (group_->any(error != nullptr)) {
+      if (error) std::rethrow_exception(error);
+      throw std::runtime_error("VectorEnv::restore: another process could not replay its environments");
+    }
+    if (!group_->spread()) return;
+    for (std::size_t e = 0; e < n && options_.record_actions; ++e) {
+      if (e < mine.begin || e >= mine.end) actions_[e] = snap.actions[e];
+    }
+    share_results({});
+  }
+
+ private:
+  template <class T>
+  static std::span<T> rows(std::vector<T>& buffer, std::size_t e, std::size_t width) {
+    return std::span<T>(buffer).subspan(e * width, width);
+  }
+
+  // Restarts the current episodes of a block of environments from their seeds and replays
+  // their actions.
+  void replay(const VectorEnvSnapshot& snap, distributed::Block block) {
+    pool_->parallel_for(block.size(), [&](std::size_t i) {
+      const std::size_t e = block.begin + i;
       episodes_started_[e] = snap.episodes_started[e] - 1;
       begin_episode(e);
       const std::vector<int>& history = snap.actions[e];
@@ -199,12 +246,6 @@ class VectorEnv {
       outcomes_[e] = StepOutcome{};
       write_after_step(e);
     });
-  }
-
- private:
-  template <class T>
-  static std::span<T> rows(std::vector<T>& buffer, std::size_t e, std::size_t width) {
-    return std::span<T>(buffer).subspan(e * width, width);
   }
 
   void begin_episode(std::size_t e) {
@@ -250,9 +291,53 @@ class VectorEnv {
     begin_episode(e);
   }
 
+  // After this process stepped its block (with @p joint_actions, empty after a reset):
+  // every process receives every environment's results, and keeps the episode bookkeeping
+  // of the environments it did not step as step_one() would have.
+  void share_results(std::span<const int> joint_actions) {
+    if (!group_->spread()) return;
+    const std::size_t n = envs_.size();
+    group_->gather_blocks(std::span<float>(observations_), n, agents_ * obs_size_);
+    group_->gather_blocks(std::span<float>(final_observations_), n, agents_ * obs_size_);
+    if (options_.write_states) {
+      group_->gather_blocks(std::span<float>(states_), n, state_size_);
+      group_->gather_blocks(std::span<float>(final_states_), n, state_size_);
+    }
+    group_->gather_blocks(std::span<float>(rewards_), n, agents_);
+    group_->gather_blocks(std::span<std::uint8_t>(masks_), n, agents_ * max_actions_);
+    group_->gather_blocks(std::span<StepOutcome>(outcomes_), n, 1);
+    group_->gather_blocks(std::span<EpisodeRecord>(records_), n, 1);
+    group_->gather_blocks(std::span<double>(running_return_), n, 1);
+    group_->gather_blocks(std::span<std::uint64_t>(running_length_), n, 1);
+    group_->gather_blocks(std::span<std::uint64_t>(episodes_started_), n, 1);
+    const distributed::Block mine = group_->block(n);
+    for (std::size_t e = 0; e < n; ++e) {
+      if (e >= mine.begin && e < mine.end) continue;
+      // A received record's metric names point into the other process: take this one's
+      // (an environment's metric names do not depend on its state).
+      if constexpr (ReportsMetrics<Env>) {
+        if (outcomes_[e].done()) {
+          std::size_t m = 0;
+          for (const Metric& local : envs_[e].metrics()) {
+            if (m == records_[e].metric_count) break;
+            records_[e].metrics[m++].name = local.name;
+          }
+        }
+      }
+      if (!options_.record_actions || joint_actions.empty()) continue;
+      if (outcomes_[e].done()) {
+        actions_[e].clear();
+      } else {
+        const auto taken = joint_actions.subspan(e * agents_, agents_);
+        actions_[e].insert(actions_[e].end(), taken.begin(), taken.end());
+      }
+    }
+  }
+
   std::vector<Env> envs_;
   SeedTree seeds_;
   ThreadPool* pool_;
+  distributed::Group* group_ = &distributed::solo();
   VectorEnvOptions options_;
   std::size_t agents_ = 0;
   std::size_t obs_size_ = 0;

@@ -22,7 +22,8 @@ if(DECPOMDP_BUILD_TOOLS)
     tools/maps_command.cpp
     tools/eval_command.cpp
     tools/render_command.cpp)
-  target_link_libraries(smorphi PRIVATE decpomdp::smorphi decpomdp_program_options CLI11::CLI11)
+  target_link_libraries(smorphi PRIVATE decpomdp::smorphi decpomdp_program_options CLI11::CLI11
+    $<TARGET_NAME_IF_EXISTS:decpomdp::mpi>)
   install(TARGETS smorphi)
 endif()
 

@@ -14,14 +14,21 @@
 /// the state entering every step; an update trains on sequences of `recurrent_chunk` steps,
 /// each started from its recorded state, with backpropagation through time inside the
 /// sequence (truncated BPTT). A shard holds whole sequences, so the determinism above is kept.
+///
+/// Spread over processes (spread_over(), distributed/group.hpp), each process evaluates its
+/// block of each step's inference chunks and computes its block of each minibatch's shards,
+/// and every process receives all results; sampling, GAE and the optimiser steps run on
+/// every process alike. So the determinism above holds for any split over processes too.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -34,6 +41,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decpomdp/concepts.hpp"
+#include "decpomdp/distributed/group.hpp"
 #include "decpomdp/nn/adam.hpp"
 #include "decpomdp/nn/categorical.hpp"
 #include "decpomdp/nn/mlp.hpp"
@@ -183,6 +191,12 @@ class PPO {
     return VectorEnvOptions{.write_states = Critic::uses_state, .record_actions = record_actions};
   }
 
+  /// @brief Spreads the work of every iteration over processes (see the file's notes): each
+  /// process runs this learner with the same seed and config, on a VectorEnv spread over
+  /// the same group (train() does that itself). Every process must make the same calls.
+  /// @param group The processes; must outlive this object.
+  void spread_over(distributed::Group& group) { group_ = &group; }
+
   // ------------------------------------------------------------------ Algorithm
 
   /// @brief Trains on `config().num_envs` copies of @p env until @p budget timesteps have
@@ -198,6 +212,7 @@ class PPO {
     std::vector<E> copies(config_.num_envs, env);
     VectorEnv<E> envs(std::move(copies), SeedTree{seed_}.stream(Stream::environments).child(iteration_), pool,
                       vector_env_options(false));
+    envs.spread_over(*group_);
     envs.reset();
     reset_memory();
     while (timesteps_ < budget.timesteps) {
@@ -588,9 +603,13 @@ class PPO {
       const auto obs = envs.observations();
       const auto states = envs.states();
       const auto env_masks = envs.action_masks();
-      pool.for_each_chunk(tasks_.size(), [&](std::size_t b, std::size_t e, std::size_t thread) {
-        for (std::size_t i = b; i < e; ++i) infer_task(tasks_[i], base, obs, states, env_masks, scratch_[thread]);
+      const distributed::Block mine = group_->block(tasks_.size());
+      pool.for_each_chunk(mine.size(), [&](std::size_t b, std::size_t e, std::size_t thread) {
+        for (std::size_t i = b; i < e; ++i) {
+          infer_task(tasks_[mine.begin + i], base, obs, states, env_masks, scratch_[thread]);
+        }
       });
+      share_inference(base);
       for (std::size_t c = 0; c < R; ++c) {
         const std::size_t col = base + c;
         const std::span<const std::uint8_t> mask(rollout_.masks.data() + col * K, K);
@@ -725,23 +744,24 @@ class PPO {
           const std::size_t slots = std::min(pool.size(), scratch_.size());
           actor_total_.setZero();
           critic_total_.setZero();
-          double policy = 0, value = 0, entropy = 0, kl = 0, clipped = 0;
-          for (std::size_t wave = 0; wave < shards; wave += slots) {
-            const std::size_t n = std::min(slots, shards - wave);
+          ShardLosses sums{};
+          const distributed::Block mine = group_->block(shards);
+          for (std::size_t wave = mine.begin; wave < mine.end; wave += slots) {
+            const std::size_t n = std::min(slots, mine.end - wave);
             pool.parallel_for(n, [&](std::size_t j) {
               const std::size_t begin = (wave + j) * chunk;
               shard_gradients(g, begin, std::min(chunk, m - begin), inv_m, scratch_[j]);
             });
             for (std::size_t j = 0; j < n; ++j) {  // fixed order: shard by shard
-              actor_total_ += scratch_[j].actor_grad;
-              critic_total_ += scratch_[j].critic_grad;
-              policy += scratch_[j].policy_loss;
-              value += scratch_[j].value_loss;
-              entropy += scratch_[j].entropy;
-              kl += scratch_[j].kl;
-              clipped += scratch_[j].clipped;
+              if (group_->spread()) {
+                pack_shard(scratch_[j], wave + j);
+              } else {
+                add_shard(scratch_[j].actor_grad, scratch_[j].critic_grad, shard_losses(scratch_[j]), sums);
+              }
             }
           }
+          if (group_->spread()) add_shared_shards(shards, sums);
+          const auto [policy, value, entropy, kl, clipped] = sums;
           if (config_.target_kl > 0 && kl * inv_m > 1.5 * config_.target_kl) {
             kl_stop = true;
             break;
@@ -776,6 +796,77 @@ class PPO {
     }
     out.epochs = epochs_done;
     return true;
+  }
+
+  // A shard's statistics: policy loss, value loss, entropy, KL, clipped samples.
+  using ShardLosses = std::array<double, 5>;
+  static ShardLosses shard_losses(const Scratch& s) { return {s.policy_loss, s.value_loss, s.entropy, s.kl, s.clipped}; }
+  // Adds one shard to the minibatch's sums (the gradients to actor_total_ and critic_total_).
+  template <class ActorGrad, class CriticGrad>
+  void add_shard(const ActorGrad& actor, const CriticGrad& critic, const ShardLosses& losses, ShardLosses& sums) {
+    actor_total_ += actor;
+    critic_total_ += critic;
+    for (std::size_t k = 0; k < losses.size(); ++k) sums[k] += losses[k];
+  }
+
+  // Spread: a shard's gradients and statistics as one record of shard_record() floats in
+  // shard_records_ (the statistics' bytes after the gradients), to be gathered.
+  [[nodiscard]] std::size_t shard_record() const noexcept {
+    return static_cast<std::size_t>(actor_total_.size() + critic_total_.size()) + 2 * 5;
+  }
+  void pack_shard(const Scratch& s, std::size_t shard) {
+    const std::size_t stride = shard_record();
+    if (shard_records_.size() < (shard + 1) * stride) shard_records_.resize((shard + 1) * stride);
+    float* out = shard_records_.data() + shard * stride;
+    std::copy_n(s.actor_grad.data(), s.actor_grad.size(), out);
+    std::copy_n(s.critic_grad.data(), s.critic_grad.size(), out + s.actor_grad.size());
+    const ShardLosses losses = shard_losses(s);
+    std::memcpy(out + s.actor_grad.size() + s.critic_grad.size(), losses.data(), sizeof(losses));
+  }
+  // Spread: gathers every process's shards and adds them all, in shard order.
+  void add_shared_shards(std::size_t shards, ShardLosses& sums) {
+    const std::size_t stride = shard_record();
+    if (shard_records_.size() < shards * stride) shard_records_.resize(shards * stride);
+    group_->gather_blocks(std::span<float>(shard_records_), shards, stride);
+    const auto P = actor_total_.size(), Q = critic_total_.size();
+    for (std::size_t k = 0; k < shards; ++k) {
+      const float* record = shard_records_.data() + k * stride;
+      ShardLosses losses{};
+      std::memcpy(losses.data(), record + P + Q, sizeof(losses));
+      add_shard(Eigen::Map<const nn::Vector<float>>(record, P), Eigen::Map<const nn::Vector<float>>(record + P, Q),
+                losses, sums);
+    }
+  }
+
+  // Spread: every process receives every column of this step's inference (the chunks of
+  // each process's block of tasks_, contiguous in column order).
+  void share_inference(std::size_t base) {
+    if (!group_->spread()) return;
+    const std::size_t ranks = group_->size(), R = rollout_.per_step(), K = rollout_.width;
+    column_bounds_.assign(ranks + 1, R);
+    for (std::size_t r = 0; r < ranks; ++r) {
+      const std::size_t t = distributed::block_of(tasks_.size(), r, ranks).begin;
+      if (t < tasks_.size()) column_bounds_[r] = tasks_[t].begin;
+    }
+    const auto share_columns = [&](nn::Matrix<float>& m, std::size_t first) {
+      if (m.size() == 0) return;
+      const auto rows = static_cast<std::size_t>(m.rows());
+      group_->gather_ranges(std::span<float>(m.data() + first * rows, R * rows), column_bounds_, rows);
+    };
+    share_columns(rollout_.actor_inputs, base);
+    share_columns(rollout_.critic_inputs, base);
+    share_columns(rollout_.memory, base);
+    share_columns(rollout_.critic_memory, base);
+    share_columns(step_logits_, 0);
+    share_columns(memory_, 0);
+    share_columns(critic_memory_, 0);
+    group_->gather_ranges(std::span<std::uint8_t>(rollout_.masks).subspan(base * K), column_bounds_, K);
+    group_->gather_ranges(std::span<float>(rollout_.values).subspan(base), column_bounds_, 1);
+    group_->gather_ranges(std::span<float>(rollout_.estimates).subspan(base), column_bounds_, 1);
+    if (recurrent()) {
+      group_->gather_ranges(std::span<std::uint8_t>(rollout_.starts).subspan(base), column_bounds_, 1);
+      group_->gather_ranges(std::span<std::uint8_t>(starting_), column_bounds_, 1);
+    }
   }
 
   // Updates the group's value normaliser with its returns, then writes its targets and
@@ -863,6 +954,7 @@ class PPO {
   Config config_;
   std::uint64_t seed_ = 0;
   std::size_t threads_ = 1;
+  distributed::Group* group_ = &distributed::solo();
   Actors actors_;
   std::vector<nn::Mlp<float>> critics_;
   std::vector<nn::AdamState<float>> actor_adam_;
@@ -904,6 +996,8 @@ class PPO {
   std::vector<std::uint8_t> mb_starts_;
   nn::Vector<float> actor_total_;
   nn::Vector<float> critic_total_;
+  std::vector<float> shard_records_;       // spread: the shards of a minibatch
+  std::vector<std::size_t> column_bounds_;  // spread: each process's first inference column
   mutable ActWorkspace act_workspace_;
 };
 

@@ -18,10 +18,16 @@
 /// at a time and trimmed back to the checkpoint on resume, so a run killed at any moment
 /// and resumed writes the same files as an uninterrupted one (`timing.csv` and the wall
 /// times aside).
+///
+/// Spread over processes (spread_over(), for example the ranks of `mpirun`), every process
+/// runs the same Trainer: each steps its block of the training environments and computes
+/// its share of the learner's work, rank 0 alone writes the files, and the run is the same
+/// byte for byte as in one process with the same seed and `num_envs`.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -35,6 +41,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decpomdp/concepts.hpp"
+#include "decpomdp/distributed/group.hpp"
 #include "decpomdp/nn/serialize.hpp"
 #include "decpomdp/ppo/config.hpp"
 #include "decpomdp/ppo/spaces.hpp"
@@ -198,6 +205,20 @@ class Trainer {
   /// @param order The ranking; the best so far is part of every checkpoint, so a resumed
   /// run keeps it.
   void rank_evaluations_by(EvaluationOrder order) { best_order_ = std::move(order); }
+  /// @brief Spreads the run over processes: each one runs this Trainer with the same
+  /// arguments and calls this first; rank 0 writes the output folder, the others write
+  /// nothing. Evaluations run on every process alike (their results decide what rank 0
+  /// writes), and a Ctrl-C or SIGTERM ends the run after the iteration in progress, when
+  /// every process agrees.
+  /// @param group The processes; must outlive the Trainer.
+  /// @throws std::logic_error after run() or resume().
+  void spread_over(distributed::Group& group) {
+    if (started_) throw std::logic_error("Trainer::spread_over: the run has already started");
+    group_ = &group;
+    learner_.spread_over(group);
+    envs_.spread_over(group);
+  }
+
   /// @brief Makes the output folder ready for a fresh run: refuses one that holds a run
   /// (unless `overwrite`) and removes the old run's files. run() does this itself; call it
   /// first when work before run() writes into the folder. Does nothing without an output
@@ -244,13 +265,16 @@ class Trainer {
   /// written for other environments, hyperparameters, seed or algorithm.
   void resume(const std::filesystem::path& from) {
     std::filesystem::path file = from;
-    if (std::filesystem::is_directory(from)) {
-      const auto latest = latest_checkpoint(from);
-      if (!latest) throw std::runtime_error(from.string() + ": no checkpoints in " + (from / "checkpoints").string());
-      file = *latest;
-    }
-    const nn::Archive archive = nn::Archive::read(file);
-    restore(archive);
+    std::optional<nn::Archive> archive;
+    together([&] {
+      if (std::filesystem::is_directory(from)) {
+        const auto latest = latest_checkpoint(from);
+        if (!latest) throw std::runtime_error(from.string() + ": no checkpoints in " + (from / "checkpoints").string());
+        file = *latest;
+      }
+      archive = nn::Archive::read(file);
+    });
+    restore(*archive);
     resumed_from_ = file;
     started_ = true;
     if (!writes()) return;
@@ -281,7 +305,7 @@ class Trainer {
     const auto session_start = std::chrono::steady_clock::now();
     const double elapsed_before = elapsed_seconds_;
     if (!started_) {
-      prepare_output();
+      together([this] { prepare_output(); });
       envs_.reset();
       started_ = true;
     }
@@ -290,7 +314,7 @@ class Trainer {
       if (!config_written_) write_config();
       open_logs();
     }
-    Progress progress(options_.progress);
+    Progress progress(group_->rank() == 0 ? options_.progress : ProgressMode::none);  // one display per run
     if (resumed_from_) {
       progress.message("resumed from " + resumed_from_->string() + " at iteration " +
                        std::to_string(learner_.iterations()));
@@ -299,14 +323,18 @@ class Trainer {
     nn::Archive boundary = snapshot_state();
     std::uint64_t checkpointed_iteration = last_checkpoint_iteration_;
     std::string status = "completed";
+    // Spread, the processes stop together at an iteration's end (a poll inside one would
+    // need every process to see the signal at the same step).
+    const std::function<bool()> stop_within = [spread = group_->spread()] {
+      return !spread && InterruptGuard::interrupted();
+    };
     while (learner_.timesteps() < budget.timesteps) {
-      if (InterruptGuard::interrupted()) {
+      if (group_->any(InterruptGuard::interrupted())) {
         status = "interrupted";
         break;
       }
       const auto iteration_start = std::chrono::steady_clock::now();
-      const std::optional<ppo::IterationReport> report =
-          learner_.iterate(envs_, *pool_, [] { return InterruptGuard::interrupted(); });
+      const std::optional<ppo::IterationReport> report = learner_.iterate(envs_, *pool_, stop_within);
       if (!report) {
         restore(boundary);  // drop the half-done iteration
         status = "interrupted";
@@ -416,7 +444,22 @@ class Trainer {
     return Learner(spaces, config, options.seed, options.threads);
   }
 
-  [[nodiscard]] bool writes() const { return !options_.output_dir.empty(); }
+  // Runs @p work on every process; if it fails on any, it fails on all (rather than the
+  // others waiting for the one that left), each with the message it has.
+  template <class Work>
+  void together(Work&& work) {
+    std::exception_ptr error;
+    try {
+      work();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    if (!group_->any(error != nullptr)) return;
+    if (error) std::rethrow_exception(error);
+    throw std::runtime_error("Trainer: another process of the run failed (see its message)");
+  }
+
+  [[nodiscard]] bool writes() const { return !options_.output_dir.empty() && group_->rank() == 0; }
   [[nodiscard]] std::filesystem::path out() const { return options_.output_dir; }
   [[nodiscard]] std::uint64_t rollout_timesteps() const { return ppo::rollout_length(config_) * config_.num_envs; }
   static double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -566,6 +609,7 @@ class Trainer {
                         {"library_version", std::string(version_string)},
                         {"seed", options_.seed},
                         {"threads", pool_->size()},
+                        {"processes", group_->size()},
                         {"iterations", s.iterations},
                         {"timesteps", s.timesteps},
                         {"episodes", s.episodes},
@@ -611,26 +655,8 @@ class Trainer {
 
   void restore(const nn::Archive& archive) {
     nlohmann::json meta;
-    try {
-      meta = nlohmann::json::parse(archive.text("trainer/meta"));
-      if (meta.at("format").get<std::string>() != "decpomdp-checkpoint") archive.fail("is not a training checkpoint");
-      if (meta.at("num_envs").get<std::size_t>() != envs_.num_envs()) {
-        archive.fail("was written with " + std::to_string(meta.at("num_envs").get<std::size_t>()) +
-                     " training environments, this run has " + std::to_string(envs_.num_envs()));
-      }
-      // Checkpoints of earlier versions hold neither; they resume unchecked.
-      const auto refuse_changed = [&](const char* key, const nlohmann::json& now, const std::string& what) {
-        if (!meta.contains(key)) return;
-        const std::string changed = first_difference(meta.at(key), now);
-        if (!changed.empty()) archive.fail("was written " + what + " (" + changed + ")");
-      };
-      refuse_changed("options", output_options(), "with other training options");
-      refuse_changed("environment", environment_, "for other environment settings");
-    } catch (const nlohmann::json::exception& e) {
-      archive.fail(std::string("section 'trainer/meta': ") + e.what());
-    }
-    learner_.read_state(archive);
-    const VectorEnvSnapshot snap = load_snapshot(archive);
+    VectorEnvSnapshot snap;
+    together([&] { snap = read_learner(archive, meta); });
     try {
       envs_.restore(snap);
     } catch (const std::exception& e) {
@@ -651,6 +677,31 @@ class Trainer {
     } catch (const nlohmann::json::exception& e) {
       archive.fail(std::string("section 'trainer/meta': ") + e.what());
     }
+  }
+
+  // The checks of a checkpoint's meta against this run, and the learner's state; returns
+  // the environments' snapshot.
+  VectorEnvSnapshot read_learner(const nn::Archive& archive, nlohmann::json& meta) {
+    try {
+      meta = nlohmann::json::parse(archive.text("trainer/meta"));
+      if (meta.at("format").get<std::string>() != "decpomdp-checkpoint") archive.fail("is not a training checkpoint");
+      if (meta.at("num_envs").get<std::size_t>() != envs_.num_envs()) {
+        archive.fail("was written with " + std::to_string(meta.at("num_envs").get<std::size_t>()) +
+                     " training environments, this run has " + std::to_string(envs_.num_envs()));
+      }
+      // Checkpoints of earlier versions hold neither; they resume unchecked.
+      const auto refuse_changed = [&](const char* key, const nlohmann::json& now, const std::string& what) {
+        if (!meta.contains(key)) return;
+        const std::string changed = first_difference(meta.at(key), now);
+        if (!changed.empty()) archive.fail("was written " + what + " (" + changed + ")");
+      };
+      refuse_changed("options", output_options(), "with other training options");
+      refuse_changed("environment", environment_, "for other environment settings");
+    } catch (const nlohmann::json::exception& e) {
+      archive.fail(std::string("section 'trainer/meta': ") + e.what());
+    }
+    learner_.read_state(archive);
+    return load_snapshot(archive);
   }
 
   // An evaluation as eval_json() wrote it, metrics included (named as the environment names them).
@@ -692,6 +743,7 @@ class Trainer {
   ppo::Config config_;
   Options options_;
   std::unique_ptr<ThreadPool> pool_;
+  distributed::Group* group_ = &distributed::solo();
   Learner learner_;
   VectorEnv<Env> envs_;
   Evaluator<Env> evaluator_;

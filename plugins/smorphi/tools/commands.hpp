@@ -18,6 +18,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <decpomdp/distributed/group.hpp>
+
 #include "whole_number.hpp"
 
 #include <decpomdp/smorphi/robot.hpp>
@@ -151,8 +153,9 @@ struct TrainResult {
 nlohmann::json run_description(const TrainOptions& o);
 
 /// Trains a team (see train_command.cpp) and writes the run folder; prints progress lines
-/// on standard error unless `quiet`.
-TrainResult train_team(const TrainOptions& o);
+/// on standard error unless `quiet`. Spread over @p group (every process calling it alike),
+/// each process takes its share of the workers and rank 0 writes the folder and prints.
+TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& group = decpomdp::distributed::solo());
 
 /// `smorphi maps check` and `smorphi maps generate`.
 void add_maps_command(CLI::App& app);

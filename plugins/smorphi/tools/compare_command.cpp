@@ -22,6 +22,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -45,6 +46,7 @@
 #include <decpomdp/train/interrupt.hpp>
 
 #include "commands.hpp"
+#include "processes.hpp"
 
 namespace smorphi_cli {
 namespace {
@@ -215,6 +217,48 @@ decpomdp::train::Curve seed_band(const std::string& label, const std::vector<fs:
 }
 
 // "test-13_1" for test/13_1.map: the task's name in the JSON files.
+// The jobs that rank @p rank of @p ranks takes of @p count: every ranks-th from its own.
+std::vector<std::size_t> share_of(std::size_t rank, std::size_t ranks, std::size_t count) {
+  std::vector<std::size_t> jobs;
+  for (std::size_t i = rank; i < count; i += ranks) jobs.push_back(i);
+  return jobs;
+}
+
+// The episodes of some evaluation jobs (job = row * seeds + seed) as bytes, for rank 0
+// (every rank runs the same program, so the records' layout is the same).
+std::string pack_episodes(const std::vector<Row>& rows, std::size_t seeds, const std::vector<std::size_t>& jobs) {
+  std::string bytes;
+  const auto put = [&](const void* p, std::size_t n) { bytes.append(static_cast<const char*>(p), n); };
+  for (std::size_t job : jobs) {
+    for (const std::vector<sm::EpisodeResult>& map : rows[job / seeds].episodes[job % seeds]) {
+      const std::uint64_t n = map.size();
+      put(&n, sizeof n);
+      put(map.data(), n * sizeof(sm::EpisodeResult));
+    }
+  }
+  return bytes;
+}
+
+void unpack_episodes(const std::string& bytes, std::vector<Row>& rows, std::size_t seeds,
+                     const std::vector<std::size_t>& jobs, std::size_t maps) {
+  std::size_t at = 0;
+  const auto get = [&](void* p, std::size_t n) {
+    if (at + n > bytes.size()) throw std::runtime_error("compare: a rank's evaluation results are incomplete");
+    std::memcpy(p, bytes.data() + at, n);
+    at += n;
+  };
+  for (std::size_t job : jobs) {
+    auto& run = rows[job / seeds].episodes[job % seeds];
+    run.assign(maps, {});
+    for (std::vector<sm::EpisodeResult>& map : run) {
+      std::uint64_t n = 0;
+      get(&n, sizeof n);
+      map.resize(n);
+      get(map.data(), n * sizeof(sm::EpisodeResult));
+    }
+  }
+}
+
 std::string task_name(const fs::path& map) { return map.parent_path().filename().string() + "-" + map.stem().string(); }
 
 std::string format_estimate(const decpomdp::stats::Estimate& e) {
@@ -266,15 +310,25 @@ void run_compare(CompareOptions o) {
   }
   std::vector<RunState> states;
   for (const TrainOptions& t : runs) states.push_back(run_state(t));
+  // Under mpirun the runs and then the evaluations go round the ranks (each run on one
+  // rank), and rank 0 gathers the results and writes everything.
+  const std::size_t ranks = program::Processes::group().size(), rank = program::Processes::group().rank();
+  const auto share = [&](std::size_t count) { return share_of(rank, ranks, count); };
+  const auto finished = [](const TrainOptions& t) -> TrainResult {
+    const nlohmann::json summary = read_json_file(fs::path(t.out) / "summary.json");
+    return {summary.value("status", "missing"), summary.value("timesteps", std::uint64_t{0}),
+            summary.value("wall_seconds", 0.0), fs::path(t.out) / "policy.ckpt", fs::path(t.out) / "policy-best.ckpt",
+            ""};
+  };
   const decpomdp::train::InterruptGuard guard;  // outlives the runs' own guards
   std::mutex print_mutex;
   std::vector<TrainResult> trained(runs.size());
-  parallel_for(runs.size(), workers, [&](std::size_t i) {
+  const std::vector<std::size_t> my_runs = share(runs.size());
+  parallel_for(my_runs.size(), workers, [&](std::size_t k) {
+    const std::size_t i = my_runs[k];
     TrainOptions t = runs[i];
     if (states[i] == RunState::done) {
-      const nlohmann::json summary = read_json_file(fs::path(t.out) / "summary.json");
-      trained[i] = {"completed", summary.value("timesteps", std::uint64_t{0}), summary.value("wall_seconds", 0.0),
-                    fs::path(t.out) / "policy.ckpt", fs::path(t.out) / "policy-best.ckpt", ""};
+      trained[i] = finished(t);
       const std::lock_guard lock(print_mutex);
       std::cerr << "compare: " << t.algo << " seed " << t.seed << ": reusing the completed run in " << t.out << "\n";
       return;
@@ -294,6 +348,12 @@ void run_compare(CompareOptions o) {
                  static_cast<unsigned long long>(t.seed), trained[i].status.c_str(),
                  static_cast<unsigned long long>(trained[i].timesteps), trained[i].wall_seconds);
   });
+  if (ranks > 1) {
+    program::Processes::barrier();  // every rank's runs are written
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      if (i % ranks != rank) trained[i] = finished(runs[i]);
+    }
+  }
   for (const TrainResult& r : trained) {
     if (r.status != "completed") {
       throw std::runtime_error("interrupted: the runs in " + runs_dir.string() +
@@ -307,7 +367,9 @@ void run_compare(CompareOptions o) {
   for (const std::string& algo : o.algos) rows.push_back({algo, true, {}, {}});
   for (const std::string& b : o.baselines) rows.push_back({b, false, {}, {}});
   for (Row& row : rows) row.episodes.assign(o.seeds, {});
-  parallel_for(rows.size() * o.seeds, workers, [&](std::size_t job) {
+  const std::vector<std::size_t> my_jobs = share(rows.size() * o.seeds);
+  parallel_for(my_jobs.size(), workers, [&](std::size_t k) {
+    const std::size_t job = my_jobs[k];
     Row& row = rows[job / o.seeds];
     const std::size_t r = job % o.seeds;
     std::unique_ptr<sm::Controller> controller;
@@ -322,6 +384,11 @@ void run_compare(CompareOptions o) {
       row.episodes[r].push_back(sm::evaluate(world, *controller, o.episodes, o.eval_seed + r).episodes);
     }
   });
+  if (ranks > 1) {
+    const std::vector<std::string> texts = program::Processes::gather_texts(pack_episodes(rows, o.seeds, my_jobs));
+    if (rank != 0) return;  // rank 0 writes the results
+    for (std::size_t r = 1; r < ranks; ++r) unpack_episodes(texts[r], rows, o.seeds, share_of(r, ranks, rows.size() * o.seeds), test_maps.size());
+  }
   for (std::size_t a = 0; a < o.algos.size(); ++a) {
     for (std::size_t r = 0; r < o.seeds; ++r) rows[a].timesteps.push_back(trained[a * o.seeds + r].timesteps);
   }

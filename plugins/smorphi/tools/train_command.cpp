@@ -36,6 +36,7 @@
 #include <decpomdp/train/curves.hpp>
 
 #include "commands.hpp"
+#include "processes.hpp"
 
 namespace smorphi_cli {
 namespace {
@@ -116,8 +117,9 @@ nlohmann::json world_section(const TrainOptions& o) {
 
 // DAgger from the greedy planner on the training worlds, then PPO starts from the student;
 // imitation.csv gets a row per round.
+// Spread, every process computes the same rounds (the fit is not split) and rank 0 writes.
 template <class Trainer>
-void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds, Trainer& trainer) {
+void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds, Trainer& trainer, bool writer) {
   decpomdp::ppo::Actors student = trainer.learner().actors();
   sm::DaggerOptions dagger;
   dagger.rounds = o.imitate;
@@ -127,7 +129,8 @@ void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds,
   dagger.fit.sequence_length = trainer.config().recurrent_chunk;  // a recurrent student learns from sequences as PPO does
   decpomdp::ThreadPool pool(o.threads);
   trainer.prepare_output();
-  std::ofstream csv(fs::path(o.out) / "imitation.csv");
+  std::ofstream csv;
+  if (writer) csv.open(fs::path(o.out) / "imitation.csv");
   csv << "round,teacher_share,samples,unlearnable,success_rate,mean_steps,loss,accuracy\n";
   sm::dagger(worlds, student, dagger, decpomdp::SeedTree{o.seed}.child("imitation").seed(), pool,
              [&](const sm::DaggerReport& r) {
@@ -135,7 +138,7 @@ void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds,
                std::snprintf(line, sizeof line, "%zu,%g,%zu,%zu,%g,%g,%.6f,%.6f\n", r.round, r.teacher_share,
                              r.samples, r.unlearnable, r.success_rate, r.mean_steps, r.fit.loss, r.fit.accuracy);
                csv << line << std::flush;  // a row per round, kept if the run is killed later
-               if (!o.quiet) {
+               if (!o.quiet && writer) {
                  std::printf("imitation round %zu: teacher share %g, %zu samples, episodes %.0f %% full in %.1f steps, "
                              "loss %.4f, accuracy %.3f\n",
                              r.round, r.teacher_share, r.samples, 100.0 * r.success_rate, r.mean_steps, r.fit.loss,
@@ -183,7 +186,8 @@ nlohmann::json run_description(const TrainOptions& o) {
           {"smorphi", world_section(o)}};
 }
 
-TrainResult train_team(const TrainOptions& o) {
+TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& group) {
+  const bool writer = group.rank() == 0;
   if (o.out.empty()) throw UsageError("--out is required");
   std::vector<sm::World> evaluation_worlds;
   for (const fs::path& p : validation_maps(o)) {
@@ -210,7 +214,7 @@ TrainResult train_team(const TrainOptions& o) {
   options.threads = o.threads;
   options.output_dir = o.out;
   options.overwrite = o.overwrite;
-  options.progress = o.quiet ? decpomdp::train::ProgressMode::none : decpomdp::train::ProgressMode::lines;
+  options.progress = o.quiet || !writer ? decpomdp::train::ProgressMode::none : decpomdp::train::ProgressMode::lines;
   options.eval_interval = o.eval_interval;
   options.eval_episodes = o.eval_episodes;
 
@@ -219,6 +223,7 @@ TrainResult train_team(const TrainOptions& o) {
   decpomdp::with_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
                                                    evaluation_worlds, config, options);
+    trainer.spread_over(group);
     trainer.describe_environment(world_options_json(o, sm::ShapeSet::smorphi()));
     // policy-best.ckpt: the best sampled coverage, the sampled return breaking ties.
     trainer.rank_evaluations_by([](const decpomdp::train::EvaluationResult& e, const decpomdp::train::EvaluationResult& best) {
@@ -235,7 +240,7 @@ TrainResult train_team(const TrainOptions& o) {
       check_same_world(o);
       trainer.resume(o.resume);
     } else if (o.imitate > 0) {
-      imitate_greedy(o, worlds, trainer);
+      imitate_greedy(o, worlds, trainer, writer);
       if (!evaluation_worlds.empty()) trainer.record_evaluation();  // the imitated policy is a candidate too
     }
     // With a time limit, train in slices of ten iterations and stop after the first slice
@@ -245,15 +250,18 @@ TrainResult train_team(const TrainOptions& o) {
     const std::uint64_t slice = 10 * decpomdp::ppo::rollout_length(config) * config.num_envs;
     for (std::uint64_t target = o.time_limit > 0 ? slice : o.steps;; target += slice) {
       summary = trainer.run(decpomdp::Budget{std::min(target, o.steps)});
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      group.broadcast(elapsed);  // rank 0's clock: every process stops at the same slice
       if (summary.status != "completed" || summary.timesteps >= o.steps || elapsed >= o.time_limit) break;
     }
-    if (!fs::exists(dir / "policy-best.ckpt")) trainer.policy().save(dir / "policy-best.ckpt");  // no evaluation maps
     const double best_coverage = summary.best ? coverage_of(summary.best->sampled) : 0.0;
-    decpomdp::train::write_charts_svg(
-        dir / "curves.svg",
-        {{"mean episode return", "timesteps", {decpomdp::train::progress_column(dir / "progress.csv", "mean_return")}},
-         {"mean episode length", "timesteps", {decpomdp::train::progress_column(dir / "progress.csv", "mean_length")}}});
+    if (writer) {
+      if (!fs::exists(dir / "policy-best.ckpt")) trainer.policy().save(dir / "policy-best.ckpt");  // no evaluation maps
+      decpomdp::train::write_charts_svg(
+          dir / "curves.svg",
+          {{"mean episode return", "timesteps", {decpomdp::train::progress_column(dir / "progress.csv", "mean_return")}},
+           {"mean episode length", "timesteps", {decpomdp::train::progress_column(dir / "progress.csv", "mean_length")}}});
+    }
 
     char line[512];
     std::string report;
@@ -337,8 +345,9 @@ void add_train_command(CLI::App& app) {
   c->add_flag("--overwrite", o->overwrite, "Start afresh in an output folder that already holds a run (its checkpoints are deleted)");
   c->add_flag("--quiet", o->quiet, "No progress lines");
   c->callback([o] {
-    const TrainResult result = train_team(*o);
-    std::fputs(result.report.c_str(), stdout);
+    decpomdp::distributed::Group& processes = program::Processes::group();  // mpirun -np K: data-parallel
+    const TrainResult result = train_team(*o, processes);
+    if (processes.rank() == 0) std::fputs(result.report.c_str(), stdout);
     if (result.status == "interrupted") exit_status() = 130;
   });
 }
