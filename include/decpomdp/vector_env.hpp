@@ -297,16 +297,17 @@ class VectorEnv {
   void share_results(std::span<const int> joint_actions) {
     if (!group_->spread()) return;
     const std::size_t n = envs_.size();
+    group_->gather_blocks(std::span<StepOutcome>(outcomes_), n, 1);
     group_->gather_blocks(std::span<float>(observations_), n, agents_ * obs_size_);
-    group_->gather_blocks(std::span<float>(final_observations_), n, agents_ * obs_size_);
-    if (options_.write_states) {
-      group_->gather_blocks(std::span<float>(states_), n, state_size_);
-      group_->gather_blocks(std::span<float>(final_states_), n, state_size_);
-    }
+    if (options_.write_states) group_->gather_blocks(std::span<float>(states_), n, state_size_);
     group_->gather_blocks(std::span<float>(rewards_), n, agents_);
     group_->gather_blocks(std::span<std::uint8_t>(masks_), n, agents_ * max_actions_);
-    group_->gather_blocks(std::span<StepOutcome>(outcomes_), n, 1);
-    group_->gather_blocks(std::span<EpisodeRecord>(records_), n, 1);
+    // The ends of episodes only in a step where one ended (every process knows the outcomes now).
+    if (std::any_of(outcomes_.begin(), outcomes_.end(), [](const StepOutcome& o) { return o.done(); })) {
+      group_->gather_blocks(std::span<float>(final_observations_), n, agents_ * obs_size_);
+      if (options_.write_states) group_->gather_blocks(std::span<float>(final_states_), n, state_size_);
+      group_->gather_blocks(std::span<EpisodeRecord>(records_), n, 1);
+    }
     group_->gather_blocks(std::span<double>(running_return_), n, 1);
     group_->gather_blocks(std::span<std::uint64_t>(running_length_), n, 1);
     group_->gather_blocks(std::span<std::uint64_t>(episodes_started_), n, 1);

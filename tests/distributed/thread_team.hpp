@@ -4,12 +4,17 @@
 
 #include <algorithm>
 #include <barrier>
+#include <condition_variable>
 #include <cstddef>
+#include <deque>
 #include <functional>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <span>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <decpomdp/distributed/group.hpp>
@@ -43,6 +48,19 @@ class ThreadTeam {
       team_->sync();
     }
 
+    void send_bytes(std::span<const std::byte> data, std::size_t to) override {
+      const std::lock_guard lock(team_->mail_mutex_);
+      team_->mail_[{rank_, to}].emplace_back(data.begin(), data.end());
+      team_->mail_arrived_.notify_all();
+    }
+    void receive_bytes(std::span<std::byte> data, std::size_t from) override {
+      std::unique_lock lock(team_->mail_mutex_);
+      auto& queue = team_->mail_[{from, rank_}];
+      team_->mail_arrived_.wait(lock, [&] { return !queue.empty(); });
+      std::copy(queue.front().begin(), queue.front().end(), data.begin());
+      queue.pop_front();
+    }
+
    private:
     ThreadTeam* team_;
     std::size_t rank_;
@@ -65,6 +83,9 @@ class ThreadTeam {
   std::size_t size_;
   std::barrier<> barrier_;
   std::vector<std::byte> shared_;
+  std::mutex mail_mutex_;
+  std::condition_variable mail_arrived_;
+  std::map<std::pair<std::size_t, std::size_t>, std::deque<std::vector<std::byte>>> mail_;  // (from, to)
 };
 
 }  // namespace testing

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <type_traits>
 #include <vector>
 
@@ -65,6 +66,15 @@ class Group {
   /// @param data The bytes (the same length everywhere).
   /// @param root The rank that sends.
   virtual void broadcast_bytes(std::span<std::byte> data, std::size_t root) = 0;
+  /// @brief Sends @p data to process @p to, which receives it with receive_bytes().
+  /// @param data The bytes.
+  /// @param to The receiving rank.
+  virtual void send_bytes(std::span<const std::byte> data, std::size_t to) = 0;
+  /// @brief Receives what process @p from sent with send_bytes() (messages between two
+  /// processes arrive in the order they were sent).
+  /// @param data Receives the bytes (the length that was sent).
+  /// @param from The sending rank.
+  virtual void receive_bytes(std::span<std::byte> data, std::size_t from) = 0;
 
   /// @brief Whether this run is spread over more than one process.
   /// @return size() > 1.
@@ -140,6 +150,12 @@ class Solo final : public Group {
   [[nodiscard]] std::size_t size() const noexcept override { return 1; }
   void gather_all_bytes(std::span<std::byte> /*whole*/, std::span<const std::size_t> /*counts*/) override {}
   void broadcast_bytes(std::span<std::byte> /*data*/, std::size_t /*root*/) override {}
+  void send_bytes(std::span<const std::byte> /*data*/, std::size_t /*to*/) override {
+    throw std::logic_error("distributed::Solo: there is no other process to send to");
+  }
+  void receive_bytes(std::span<std::byte> /*data*/, std::size_t /*from*/) override {
+    throw std::logic_error("distributed::Solo: there is no other process to receive from");
+  }
 };
 
 /// @brief The group of a run that is not spread (shared; its collectives do nothing).

@@ -105,6 +105,14 @@ class MpiGroup final : public Group {
     MPI_Bcast(data.data(), to_int(data.size()), MPI_BYTE, static_cast<int>(root), comm_);
   }
 
+  void send_bytes(std::span<const std::byte> data, std::size_t to) override {
+    MPI_Send(data.data(), to_int(data.size()), MPI_BYTE, static_cast<int>(to), 0, comm_);
+  }
+
+  void receive_bytes(std::span<std::byte> data, std::size_t from) override {
+    MPI_Recv(data.data(), to_int(data.size()), MPI_BYTE, static_cast<int>(from), 0, comm_, MPI_STATUS_IGNORE);
+  }
+
   /// @brief Sums @p values over the processes, every process receiving the sum, added in
   /// rank order (rank 0's, then rank 1's, ...), so the result does not depend on how MPI
   /// would arrange a reduction.

@@ -515,9 +515,11 @@ class PPO {
     }
   }
 
-  // Writes the inputs and masks of a chunk of one step's columns and evaluates actor and critic.
-  void infer_task(const Task& task, std::size_t base, std::span<const float> obs, std::span<const float> states,
-                  std::span<const std::uint8_t> env_masks, Scratch& s) {
+  // Writes a chunk of one step's columns into the rollout: the networks' inputs, the masks,
+  // and for recurrent networks the states entering the step and the episode starts (spread,
+  // every process writes every chunk from the shared observations).
+  void write_task_inputs(const Task& task, std::size_t base, std::span<const float> obs, std::span<const float> states,
+                         std::span<const std::uint8_t> env_masks) {
     const std::size_t E = rollout_.envs, A = rollout_.agents, O = spaces_.observation_size,
                       S = spaces_.state_size, K = rollout_.width;
     for (std::size_t c = task.begin; c < task.begin + task.count; ++c) {
@@ -529,27 +531,41 @@ class PPO {
                     rollout_.critic_inputs.col(static_cast<Eigen::Index>(col)).data());
       actors_.effective_mask(a, env_masks.subspan(row * K, K), std::span<std::uint8_t>(rollout_.masks).subspan(col * K, K));
     }
+    if (!recurrent()) return;
+    const auto first = static_cast<Eigen::Index>(base + task.begin), from = static_cast<Eigen::Index>(task.begin);
+    const auto n = static_cast<Eigen::Index>(task.count);
+    std::copy_n(starting_.begin() + from, n, rollout_.starts.begin() + first);
+    if (config_.recurrent > 0) rollout_.memory.middleCols(first, n) = memory_.middleCols(from, n);
+    if (config_.critic_recurrent > 0) rollout_.critic_memory.middleCols(first, n) = critic_memory_.middleCols(from, n);
+  }
+
+  // A chunk's episode starts are used: its next step continues the episodes.
+  void clear_starts(const Task& task) {
+    if (recurrent()) std::fill_n(starting_.begin() + static_cast<std::ptrdiff_t>(task.begin), task.count, std::uint8_t{0});
+  }
+
+  // Writes a chunk of one step's columns (write_task_inputs()) and evaluates actor and critic.
+  void infer_task(const Task& task, std::size_t base, std::span<const float> obs, std::span<const float> states,
+                  std::span<const std::uint8_t> env_masks, Scratch& s) {
+    write_task_inputs(task, base, obs, states, env_masks);
     const auto first = static_cast<Eigen::Index>(base + task.begin);
     const auto n = static_cast<Eigen::Index>(task.count);
     const auto columns = [&](nn::Matrix<float>& m) { return m.middleCols(static_cast<Eigen::Index>(task.begin), n); };
     const auto starting =
         recurrent() ? std::span<std::uint8_t>(starting_).subspan(task.begin, task.count) : std::span<std::uint8_t>{};
-    if (recurrent()) std::copy(starting.begin(), starting.end(), rollout_.starts.begin() + first);
-    // A recurrent network reads its state of each column, the rollout records it, and the
-    // network's new state replaces it.
+    // A recurrent network reads its state of each column (recorded by write_task_inputs())
+    // and its new state replaces it.
     const auto run = [&](const nn::Mlp<float>& net, nn::MlpWorkspace<float>& ws, const auto& inputs,
-                         nn::Matrix<float>& memory, nn::Matrix<float>& recorded) {
+                         nn::Matrix<float>& memory) {
       if (net.spec.recurrent == 0) return nn::forward(net, inputs, ws);
-      recorded.middleCols(first, n) = columns(memory);
       const auto out = nn::forward(net, inputs, ws, columns(memory), starting);
       columns(memory) = ws.gru.outputs.leftCols(n);
       return out;
     };
-    step_logits_.middleCols(static_cast<Eigen::Index>(task.begin), n) = run(
-        actors_.net(task.group), s.actor, rollout_.actor_inputs.middleCols(first, n), memory_, rollout_.memory);
-    const auto v = run(critics_[task.group], s.critic, rollout_.critic_inputs.middleCols(first, n), critic_memory_,
-                       rollout_.critic_memory);
-    std::fill(starting.begin(), starting.end(), std::uint8_t{0});
+    step_logits_.middleCols(static_cast<Eigen::Index>(task.begin), n) =
+        run(actors_.net(task.group), s.actor, rollout_.actor_inputs.middleCols(first, n), memory_);
+    const auto v = run(critics_[task.group], s.critic, rollout_.critic_inputs.middleCols(first, n), critic_memory_);
+    clear_starts(task);
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto col = static_cast<std::size_t>(first + j);
       rollout_.values[col] = v(0, j);
@@ -604,9 +620,14 @@ class PPO {
       const auto states = envs.states();
       const auto env_masks = envs.action_masks();
       const distributed::Block mine = group_->block(tasks_.size());
-      pool.for_each_chunk(mine.size(), [&](std::size_t b, std::size_t e, std::size_t thread) {
+      pool.for_each_chunk(tasks_.size(), [&](std::size_t b, std::size_t e, std::size_t thread) {
         for (std::size_t i = b; i < e; ++i) {
-          infer_task(tasks_[mine.begin + i], base, obs, states, env_masks, scratch_[thread]);
+          if (i >= mine.begin && i < mine.end) {
+            infer_task(tasks_[i], base, obs, states, env_masks, scratch_[thread]);
+          } else {  // another process evaluates it
+            write_task_inputs(tasks_[i], base, obs, states, env_masks);
+            clear_starts(tasks_[i]);
+          }
         }
       });
       share_inference(base);
@@ -754,13 +775,13 @@ class PPO {
             });
             for (std::size_t j = 0; j < n; ++j) {  // fixed order: shard by shard
               if (group_->spread()) {
-                pack_shard(scratch_[j], wave + j);
+                pack_shard(scratch_[j], wave + j - mine.begin);
               } else {
                 add_shard(scratch_[j].actor_grad, scratch_[j].critic_grad, shard_losses(scratch_[j]), sums);
               }
             }
           }
-          if (group_->spread()) add_shared_shards(shards, sums);
+          if (group_->spread()) chain_shards(shards, mine, sums);
           const auto [policy, value, entropy, kl, clipped] = sums;
           if (config_.target_kl > 0 && kl * inv_m > 1.5 * config_.target_kl) {
             kl_stop = true;
@@ -809,40 +830,70 @@ class PPO {
     for (std::size_t k = 0; k < losses.size(); ++k) sums[k] += losses[k];
   }
 
-  // Spread: a shard's gradients and statistics as one record of shard_record() floats in
-  // shard_records_ (the statistics' bytes after the gradients), to be gathered.
-  [[nodiscard]] std::size_t shard_record() const noexcept {
+  // Spread: a shard's gradients and statistics as one record of record_size() floats (the
+  // statistics' bytes after the gradients); shard_records_ keeps this process's shards.
+  [[nodiscard]] std::size_t record_size() const noexcept {
     return static_cast<std::size_t>(actor_total_.size() + critic_total_.size()) + 2 * 5;
   }
-  void pack_shard(const Scratch& s, std::size_t shard) {
-    const std::size_t stride = shard_record();
-    if (shard_records_.size() < (shard + 1) * stride) shard_records_.resize((shard + 1) * stride);
-    float* out = shard_records_.data() + shard * stride;
-    std::copy_n(s.actor_grad.data(), s.actor_grad.size(), out);
-    std::copy_n(s.critic_grad.data(), s.critic_grad.size(), out + s.actor_grad.size());
-    const ShardLosses losses = shard_losses(s);
-    std::memcpy(out + s.actor_grad.size() + s.critic_grad.size(), losses.data(), sizeof(losses));
+  static void write_record(const nn::Vector<float>& actor, const nn::Vector<float>& critic, const ShardLosses& losses,
+                           float* out) {
+    std::copy_n(actor.data(), actor.size(), out);
+    std::copy_n(critic.data(), critic.size(), out + actor.size());
+    std::memcpy(out + actor.size() + critic.size(), losses.data(), sizeof(losses));
   }
-  // Spread: gathers every process's shards and adds them all, in shard order.
-  void add_shared_shards(std::size_t shards, ShardLosses& sums) {
-    const std::size_t stride = shard_record();
-    if (shard_records_.size() < shards * stride) shard_records_.resize(shards * stride);
-    group_->gather_blocks(std::span<float>(shard_records_), shards, stride);
+  void pack_shard(const Scratch& s, std::size_t slot) {
+    const std::size_t stride = record_size();
+    if (shard_records_.size() < (slot + 1) * stride) shard_records_.resize((slot + 1) * stride);
+    write_record(s.actor_grad, s.critic_grad, shard_losses(s), shard_records_.data() + slot * stride);
+  }
+  // Spread: the sum of a minibatch's shards in shard order, passed along the processes that
+  // hold shards: each receives the sum of the shards before its block from the previous
+  // one, adds its own (packed, slot k = its k-th) and passes the sum on; the last one's sum
+  // goes to all. The additions are one process's, in its order; a process receives two
+  // gradients' worth.
+  void chain_shards(std::size_t shards, distributed::Block mine, ShardLosses& sums) {
+    const std::size_t stride = record_size(), rank = group_->rank(), ranks = group_->size();
+    const auto holds = [&](std::size_t r) { return distributed::block_of(shards, r, ranks).size() > 0; };
+    std::size_t last = ranks - 1;
+    while (!holds(last)) --last;
     const auto P = actor_total_.size(), Q = critic_total_.size();
-    for (std::size_t k = 0; k < shards; ++k) {
+    partial_.resize(stride);
+    const auto read_partial = [&] {
+      actor_total_ = Eigen::Map<const nn::Vector<float>>(partial_.data(), P);
+      critic_total_ = Eigen::Map<const nn::Vector<float>>(partial_.data() + P, Q);
+      std::memcpy(sums.data(), partial_.data() + P + Q, sizeof(sums));
+    };
+    if (mine.size() > 0) {
+      std::size_t previous = rank;
+      while (previous > 0 && !holds(previous - 1)) --previous;
+      if (previous > 0) {
+        group_->receive_bytes(std::as_writable_bytes(std::span<float>(partial_)), previous - 1);
+        read_partial();
+      }
+    }
+    for (std::size_t k = 0; k < mine.size(); ++k) {
       const float* record = shard_records_.data() + k * stride;
       ShardLosses losses{};
       std::memcpy(losses.data(), record + P + Q, sizeof(losses));
       add_shard(Eigen::Map<const nn::Vector<float>>(record, P), Eigen::Map<const nn::Vector<float>>(record + P, Q),
                 losses, sums);
     }
+    write_record(actor_total_, critic_total_, sums, partial_.data());
+    if (mine.size() > 0 && rank < last) {
+      std::size_t next = rank + 1;
+      while (!holds(next)) ++next;
+      group_->send_bytes(std::as_bytes(std::span<const float>(partial_)), next);
+    }
+    group_->broadcast_bytes(std::as_writable_bytes(std::span<float>(partial_)), last);
+    read_partial();
   }
 
-  // Spread: every process receives every column of this step's inference (the chunks of
-  // each process's block of tasks_, contiguous in column order).
+  // Spread: every process receives the networks' outputs for every column of this step (the
+  // chunks of each process's block of tasks_, contiguous in column order); the inputs each
+  // process wrote itself.
   void share_inference(std::size_t base) {
     if (!group_->spread()) return;
-    const std::size_t ranks = group_->size(), R = rollout_.per_step(), K = rollout_.width;
+    const std::size_t ranks = group_->size(), R = rollout_.per_step();
     column_bounds_.assign(ranks + 1, R);
     for (std::size_t r = 0; r < ranks; ++r) {
       const std::size_t t = distributed::block_of(tasks_.size(), r, ranks).begin;
@@ -853,20 +904,11 @@ class PPO {
       const auto rows = static_cast<std::size_t>(m.rows());
       group_->gather_ranges(std::span<float>(m.data() + first * rows, R * rows), column_bounds_, rows);
     };
-    share_columns(rollout_.actor_inputs, base);
-    share_columns(rollout_.critic_inputs, base);
-    share_columns(rollout_.memory, base);
-    share_columns(rollout_.critic_memory, base);
     share_columns(step_logits_, 0);
     share_columns(memory_, 0);
     share_columns(critic_memory_, 0);
-    group_->gather_ranges(std::span<std::uint8_t>(rollout_.masks).subspan(base * K), column_bounds_, K);
     group_->gather_ranges(std::span<float>(rollout_.values).subspan(base), column_bounds_, 1);
     group_->gather_ranges(std::span<float>(rollout_.estimates).subspan(base), column_bounds_, 1);
-    if (recurrent()) {
-      group_->gather_ranges(std::span<std::uint8_t>(rollout_.starts).subspan(base), column_bounds_, 1);
-      group_->gather_ranges(std::span<std::uint8_t>(starting_), column_bounds_, 1);
-    }
   }
 
   // Updates the group's value normaliser with its returns, then writes its targets and
@@ -996,7 +1038,8 @@ class PPO {
   std::vector<std::uint8_t> mb_starts_;
   nn::Vector<float> actor_total_;
   nn::Vector<float> critic_total_;
-  std::vector<float> shard_records_;       // spread: the shards of a minibatch
+  std::vector<float> shard_records_;       // spread: this process's shards of a minibatch
+  std::vector<float> partial_;             // spread: a sum of shards passed between processes
   std::vector<std::size_t> column_bounds_;  // spread: each process's first inference column
   mutable ActWorkspace act_workspace_;
 };
