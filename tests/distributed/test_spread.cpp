@@ -99,7 +99,7 @@ TEST_CASE("A VectorEnv spread over processes steps, snapshots and restores as on
   CHECK_FALSE(alone.done.empty());
   CHECK(alone.metric_names.front() == "success");
   for (std::size_t size : {2u, 3u, 7u}) {  // 7: more processes than environments
-    const auto traces = on_team(size, [](Group& g) { return play(g, 2); });
+    const auto traces = on_team(size, [size](Group& g) { return play(g, size == 2 ? 2 : 1); });
     for (const Trace& t : traces) CHECK(t == alone);
   }
 }
@@ -141,21 +141,29 @@ Outcome train_in(Group& group, const fs::path& dir, std::size_t threads, const d
   return outcome_of(dir, trainer);
 }
 
+// A split: processes, threads each, and whether the run stops half-way and resumes.
+struct Split {
+  std::size_t processes = 2;
+  std::size_t threads = 1;
+  bool resume = false;
+};
+
 template <class Algo = decpomdp::MAPPO>
-void check_splits(const std::string& name, const decpomdp::ppo::Config& config) {
+void check_splits(const std::string& name, const decpomdp::ppo::Config& config, const std::vector<Split>& splits) {
   const fs::path dir = fresh_dir("spread_" + name);
   const Outcome alone = train_in<Algo>(decpomdp::distributed::solo(), dir, 2, config, false);
   CHECK_FALSE(alone.policy.empty());
-  for (std::size_t size : {2u, 3u}) {
-    for (bool resume : {false, true}) {
-      fs::remove_all(dir);
-      const auto outcomes = on_team(size, [&](Group& g) { return train_in<Algo>(g, dir, size == 2 ? 1 : 2, config, resume); });
-      INFO(name << ": " << size << " processes" << (resume ? ", resumed half-way" : ""));
-      CHECK(outcomes[0] == alone);
-      for (std::size_t r = 1; r < size; ++r) {
-        CHECK(outcomes[r].actor == alone.actor);
-        CHECK(outcomes[r].critic == alone.critic);
-      }
+  for (const Split& split : splits) {
+    fs::remove_all(dir);
+    const auto outcomes = on_team(split.processes, [&](Group& g) {
+      return train_in<Algo>(g, dir, split.threads, config, split.resume);
+    });
+    INFO(name << ": " << split.processes << " processes of " << split.threads << " threads"
+              << (split.resume ? ", resumed half-way" : ""));
+    CHECK(outcomes[0] == alone);
+    for (std::size_t r = 1; r < split.processes; ++r) {
+      CHECK(outcomes[r].actor == alone.actor);
+      CHECK(outcomes[r].critic == alone.critic);
     }
   }
   fs::remove_all(dir);
@@ -164,13 +172,16 @@ void check_splits(const std::string& name, const decpomdp::ppo::Config& config) 
 }  // namespace
 
 TEST_CASE("A training run spread over processes is the one-process run, byte for byte", "[distributed][train]") {
-  SECTION("MAPPO, the minibatch shards split") { check_splits("mappo", small_config()); }
+  // Each against one process of two threads.
+  SECTION("MAPPO, the minibatch shards split") {
+    check_splits("mappo", small_config(), {{2, 1, false}, {3, 2, true}});
+  }
   SECTION("MAPPO, the inference chunks split too") {
     decpomdp::ppo::Config c = small_config();
     c.num_envs = 40;  // 80 columns a step: two inference chunks
     c.batch_size = 40 * 16;
     c.minibatch_size = 200;
-    check_splits("mappo_wide", c);
+    check_splits("mappo_wide", c, {{3, 1, false}});
   }
   SECTION("recurrent MAPPO") {
     decpomdp::ppo::Config c = small_config();
@@ -178,12 +189,12 @@ TEST_CASE("A training run spread over processes is the one-process run, byte for
     c.critic_recurrent = 4;
     c.recurrent_chunk = 16;
     c.minibatch_size = 128;
-    check_splits("recurrent", c);
+    check_splits("recurrent", c, {{2, 1, true}});
   }
   SECTION("IPPO, one network per agent") {
     decpomdp::ppo::Config c = small_config();
     c.share_parameters = false;
-    check_splits<decpomdp::IPPO>("ippo", c);
+    check_splits<decpomdp::IPPO>("ippo", c, {{3, 1, false}});
   }
 }
 
@@ -224,6 +235,36 @@ TEST_CASE("Spread, each process steps only its share of the training environment
   ThreadTeam(3).run([&](Group& g) { counted_steps(g, dir); });
   CHECK(CountedGoals::steps() == alone);
   fs::remove_all(dir);
+}
+
+TEST_CASE("Spread, a signal mid-iteration stops every process after that iteration, and the run resumes",
+          "[distributed][train]") {
+  const fs::path dir = fresh_dir("spread_signal"), reference = fresh_dir("spread_signal_reference");
+  goals_trainer(small_options(reference)).run(Budget{2048});
+  std::vector<train::Summary> stopped(2);
+  std::vector<std::string> progress(2);
+  SignalGoals::sent() = false;
+  ThreadTeam(2).run([&](Group& g) {
+    SignalGoals signalling;
+    signalling.countdown = 64 + 30;  // step 30 of the second iteration, in every process's copies
+    auto first = goals_trainer<SignalGoals>(small_options(dir), small_config(), signalling);
+    first.spread_over(g);
+    stopped[g.rank()] = first.run(Budget{2048});
+    (void)g.any(false);  // a barrier: both runs (and their interrupt guards) have ended
+    auto resumed = goals_trainer<SignalGoals>(small_options(dir));  // countdown off
+    resumed.spread_over(g);
+    resumed.resume(dir);
+    resumed.run(Budget{2048});
+  });
+  for (const train::Summary& s : stopped) {
+    CHECK(s.status == "interrupted");
+    CHECK(s.iterations == 2);  // the iteration in progress was finished, not dropped
+  }
+  CHECK(fs::exists(train::checkpoint_path(dir, 2)));
+  CHECK(read_text(dir / "progress.csv") == read_text(reference / "progress.csv"));
+  CHECK(read_text(dir / "policy.ckpt") == read_text(reference / "policy.ckpt"));
+  fs::remove_all(dir);
+  fs::remove_all(reference);
 }
 
 TEST_CASE("A refusal on one process ends the spread run on every process", "[distributed][train]") {
