@@ -126,6 +126,12 @@ class VectorEnv {
     for (std::vector<int>& a : actions_) a.clear();
     const distributed::Block mine = group_->block(envs_.size());
     pool_->parallel_for(mine.size(), [&](std::size_t i) { begin_episode(mine.begin + i); });
+    for (std::size_t e = 0; e < envs_.size() && group_->spread(); ++e) {
+      if (e >= mine.begin && e < mine.end) continue;
+      episodes_started_[e] = 1;
+      running_return_[e] = 0.0;
+      running_length_[e] = 0;
+    }
     share_results({});
   }
 
@@ -214,8 +220,12 @@ class VectorEnv {
       throw std::runtime_error("VectorEnv::restore: another process could not replay its environments");
     }
     if (!group_->spread()) return;
-    for (std::size_t e = 0; e < n && options_.record_actions; ++e) {
-      if (e < mine.begin || e >= mine.end) actions_[e] = snap.actions[e];
+    for (std::size_t e = 0; e < n; ++e) {
+      if (e >= mine.begin && e < mine.end) continue;
+      episodes_started_[e] = snap.episodes_started[e];
+      running_return_[e] = snap.running_return[e];
+      running_length_[e] = snap.actions[e].size() / agents_;
+      if (options_.record_actions) actions_[e] = snap.actions[e];
     }
     share_results({});
   }
@@ -291,9 +301,10 @@ class VectorEnv {
     begin_episode(e);
   }
 
-  // After this process stepped its block (with @p joint_actions, empty after a reset):
-  // every process receives every environment's results, and keeps the episode bookkeeping
-  // of the environments it did not step as step_one() would have.
+  // After this process stepped its block (with @p joint_actions; empty after a reset or a
+  // restore, whose callers keep the bookkeeping): every process receives every
+  // environment's results, and keeps the episode bookkeeping of the environments it did
+  // not step as step_one() would have.
   void share_results(std::span<const int> joint_actions) {
     if (!group_->spread()) return;
     const std::size_t n = envs_.size();
@@ -308,9 +319,7 @@ class VectorEnv {
       if (options_.write_states) group_->gather_blocks(std::span<float>(final_states_), n, state_size_);
       group_->gather_blocks(std::span<EpisodeRecord>(records_), n, 1);
     }
-    group_->gather_blocks(std::span<double>(running_return_), n, 1);
-    group_->gather_blocks(std::span<std::uint64_t>(running_length_), n, 1);
-    group_->gather_blocks(std::span<std::uint64_t>(episodes_started_), n, 1);
+    if (joint_actions.empty()) return;
     const distributed::Block mine = group_->block(n);
     for (std::size_t e = 0; e < n; ++e) {
       if (e >= mine.begin && e < mine.end) continue;
@@ -325,10 +334,14 @@ class VectorEnv {
           }
         }
       }
-      if (!options_.record_actions || joint_actions.empty()) continue;
-      if (outcomes_[e].done()) {
+      for (float r : rows(rewards_, e, agents_)) running_return_[e] += r;
+      ++running_length_[e];
+      if (outcomes_[e].done()) {  // begin_episode()
+        ++episodes_started_[e];
+        running_return_[e] = 0.0;
+        running_length_[e] = 0;
         actions_[e].clear();
-      } else {
+      } else if (options_.record_actions) {
         const auto taken = joint_actions.subspan(e * agents_, agents_);
         actions_[e].insert(actions_[e].end(), taken.begin(), taken.end());
       }

@@ -216,7 +216,6 @@ decpomdp::train::Curve seed_band(const std::string& label, const std::vector<fs:
   return band;
 }
 
-// "test-13_1" for test/13_1.map: the task's name in the JSON files.
 // The jobs that rank @p rank of @p ranks takes of @p count: every ranks-th from its own.
 std::vector<std::size_t> share_of(std::size_t rank, std::size_t ranks, std::size_t count) {
   std::vector<std::size_t> jobs;
@@ -259,6 +258,7 @@ void unpack_episodes(const std::string& bytes, std::vector<Row>& rows, std::size
   }
 }
 
+// "test-13_1" for test/13_1.map: the task's name in the JSON files.
 std::string task_name(const fs::path& map) { return map.parent_path().filename().string() + "-" + map.stem().string(); }
 
 std::string format_estimate(const decpomdp::stats::Estimate& e) {
@@ -387,7 +387,9 @@ void run_compare(CompareOptions o) {
   if (ranks > 1) {
     const std::vector<std::string> texts = program::Processes::gather_texts(pack_episodes(rows, o.seeds, my_jobs));
     if (rank != 0) return;  // rank 0 writes the results
-    for (std::size_t r = 1; r < ranks; ++r) unpack_episodes(texts[r], rows, o.seeds, share_of(r, ranks, rows.size() * o.seeds), test_maps.size());
+    for (std::size_t r = 1; r < ranks; ++r) {
+      unpack_episodes(texts[r], rows, o.seeds, share_of(r, ranks, rows.size() * o.seeds), test_maps.size());
+    }
   }
   for (std::size_t a = 0; a < o.algos.size(); ++a) {
     for (std::size_t r = 0; r < o.seeds; ++r) rows[a].timesteps.push_back(trained[a * o.seeds + r].timesteps);
