@@ -308,11 +308,12 @@ void run_compare(CompareOptions o) {
       runs.push_back(std::move(t));
     }
   }
-  std::vector<RunState> states;
-  for (const TrainOptions& t : runs) states.push_back(run_state(t));
   // Under mpirun the runs and then the evaluations go round the ranks (each run on one
   // rank), and rank 0 gathers the results and writes everything.
   const std::size_t ranks = program::Processes::group().size(), rank = program::Processes::group().rank();
+  std::vector<RunState> states;
+  for (const TrainOptions& t : runs) states.push_back(run_state(t));
+  program::Processes::barrier();  // every rank has seen the folders before any is written
   const auto share = [&](std::size_t count) { return share_of(rank, ranks, count); };
   const auto finished = [](const TrainOptions& t) -> TrainResult {
     const nlohmann::json summary = read_json_file(fs::path(t.out) / "summary.json");
