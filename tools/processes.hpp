@@ -2,7 +2,6 @@
 // build with MPI (DECPOMDP_MPI), the job's ranks; otherwise this process alone.
 #pragma once
 
-#include <cstdlib>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -21,18 +20,16 @@ class Processes {
   // has no MPI (every rank would otherwise run the whole job and write the same files).
   Processes(int& argc, char**& argv) {
 #ifdef DECPOMDP_WITH_MPI
-    if (decpomdp::distributed::MpiSession::launched()) {
+    if (decpomdp::distributed::launched_by_mpi()) {
       session_ = std::make_unique<decpomdp::distributed::MpiSession>(argc, argv);
       group_ = std::make_unique<decpomdp::distributed::MpiGroup>();
     }
 #else
     static_cast<void>(argc);
     static_cast<void>(argv);
-    for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"}) {
-      if (std::getenv(variable) != nullptr) {
-        throw std::runtime_error("started by an MPI launcher, but this build has no MPI (configure with "
-                                 "-DDECPOMDP_MPI=ON, with libopenmpi-dev installed)");
-      }
+    if (decpomdp::distributed::launched_by_mpi()) {
+      throw std::runtime_error("started by an MPI launcher, but this build has no MPI (configure with "
+                               "-DDECPOMDP_MPI=ON, with libopenmpi-dev installed)");
     }
 #endif
     current() = this;

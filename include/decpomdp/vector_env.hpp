@@ -12,7 +12,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <exception>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -126,8 +125,8 @@ class VectorEnv {
     for (std::vector<int>& a : actions_) a.clear();
     const distributed::Block mine = group_->block(envs_.size());
     pool_->parallel_for(mine.size(), [&](std::size_t i) { begin_episode(mine.begin + i); });
-    for (std::size_t e = 0; e < envs_.size() && group_->spread(); ++e) {
-      if (e >= mine.begin && e < mine.end) continue;
+    for (std::size_t e = 0; e < envs_.size(); ++e) {
+      if (mine.contains(e)) continue;  // (alone, every environment is)
       episodes_started_[e] = 1;
       running_return_[e] = 0.0;
       running_length_[e] = 0;
@@ -209,19 +208,11 @@ class VectorEnv {
       }
     }
     const distributed::Block mine = group_->block(n);
-    std::exception_ptr error;  // spread, the other processes must still hear of it
-    try {
-      replay(snap, mine);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    if (group_->any(error != nullptr)) {
-      if (error) std::rethrow_exception(error);
-      throw std::runtime_error("VectorEnv::restore: another process could not replay its environments");
-    }
+    distributed::together(*group_, [&] { replay(snap, mine); },
+                          "VectorEnv::restore: another process could not replay its environments");
     if (!group_->spread()) return;
     for (std::size_t e = 0; e < n; ++e) {
-      if (e >= mine.begin && e < mine.end) continue;
+      if (mine.contains(e)) continue;
       episodes_started_[e] = snap.episodes_started[e];
       running_return_[e] = snap.running_return[e];
       running_length_[e] = snap.actions[e].size() / agents_;
@@ -322,7 +313,7 @@ class VectorEnv {
     if (joint_actions.empty()) return;
     const distributed::Block mine = group_->block(n);
     for (std::size_t e = 0; e < n; ++e) {
-      if (e >= mine.begin && e < mine.end) continue;
+      if (mine.contains(e)) continue;
       // A received record's metric names point into the other process: take this one's
       // (an environment's metric names do not depend on its state).
       if constexpr (ReportsMetrics<Env>) {

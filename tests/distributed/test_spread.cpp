@@ -80,7 +80,7 @@ Trace play(Group& group, std::size_t threads) {
   // Each process stepped only its block: the others' copies were never even reset here.
   const decpomdp::distributed::Block mine = group.block(envs.num_envs());
   for (std::size_t e = 0; e < envs.num_envs(); ++e) {
-    CHECK(restored.env(e).cell.empty() == (e < mine.begin || e >= mine.end));
+    CHECK(restored.env(e).cell.empty() == !mine.contains(e));
   }
   return t;
 }

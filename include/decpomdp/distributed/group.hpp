@@ -14,6 +14,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <exception>
 #include <span>
 #include <stdexcept>
 #include <type_traits>
@@ -29,6 +31,10 @@ struct Block {
   /// @brief Items in the block.
   /// @return end - begin.
   [[nodiscard]] constexpr std::size_t size() const noexcept { return end - begin; }
+  /// @brief Whether an item is in the block.
+  /// @param i An item index.
+  /// @return begin <= i < end.
+  [[nodiscard]] constexpr bool contains(std::size_t i) const noexcept { return i >= begin && i < end; }
 };
 
 /// @brief The block of @p n items that process @p rank of @p size takes: contiguous, in rank
@@ -39,6 +45,17 @@ struct Block {
 /// @return `[n * rank / size, n * (rank + 1) / size)`.
 [[nodiscard]] constexpr Block block_of(std::size_t n, std::size_t rank, std::size_t size) noexcept {
   return {n * rank / size, n * (rank + 1) / size};
+}
+
+/// @brief Whether this process was started by an MPI launcher (`mpirun`, `mpiexec`, or
+/// `srun` with PMI or PMIx), read from the launcher's environment variables: a program can
+/// then initialise MPI, and otherwise run alone without it.
+/// @return true if one of them is set.
+[[nodiscard]] inline bool launched_by_mpi() noexcept {
+  for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
+    if (std::getenv(variable) != nullptr) return true;
+  }
+  return false;
 }
 
 /// @brief The processes of a run, ranked 0 to size() - 1. Every process must make the same
@@ -157,6 +174,26 @@ class Solo final : public Group {
     throw std::logic_error("distributed::Solo: there is no other process to receive from");
   }
 };
+
+/// @brief Runs @p work on this process; if it throws on any process, it throws on every one
+/// (rather than the others waiting at their next collective for the one that left): a
+/// process where it failed rethrows its own error, the others throw @p elsewhere.
+/// @tparam Work Callable as `void()`.
+/// @param group The processes (every one calls this).
+/// @param work This process's part.
+/// @param elsewhere The message of a process where the work did not fail.
+template <class Work>
+void together(Group& group, Work&& work, const char* elsewhere) {
+  std::exception_ptr error;
+  try {
+    work();
+  } catch (...) {
+    error = std::current_exception();
+  }
+  if (!group.any(error != nullptr)) return;
+  if (error) std::rethrow_exception(error);
+  throw std::runtime_error(elsewhere);
+}
 
 /// @brief The group of a run that is not spread (shared; its collectives do nothing).
 /// @return A Solo.

@@ -54,16 +54,6 @@ class MpiSession {
     if (owner_) MPI_Finalize();
   }
 
-  /// @brief Whether this process was started by an MPI launcher (`mpirun`, `mpiexec`, or
-  /// `srun` with PMI or PMIx): a program can then run alone without initialising MPI.
-  /// @return true if the launcher's environment variables are set.
-  [[nodiscard]] static bool launched() noexcept {
-    for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
-      if (std::getenv(variable) != nullptr) return true;
-    }
-    return false;
-  }
-
  private:
   bool owner_ = false;
 };

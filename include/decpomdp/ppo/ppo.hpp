@@ -622,7 +622,7 @@ class PPO {
       const distributed::Block mine = group_->block(tasks_.size());
       pool.for_each_chunk(tasks_.size(), [&](std::size_t b, std::size_t e, std::size_t thread) {
         for (std::size_t i = b; i < e; ++i) {
-          if (i >= mine.begin && i < mine.end) {
+          if (mine.contains(i)) {
             infer_task(tasks_[i], base, obs, states, env_masks, scratch_[thread]);
           } else {  // another process evaluates it
             write_task_inputs(tasks_[i], base, obs, states, env_masks);

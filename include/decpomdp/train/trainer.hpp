@@ -27,7 +27,6 @@
 
 #include <chrono>
 #include <cstdint>
-#include <exception>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -444,19 +443,10 @@ class Trainer {
     return Learner(spaces, config, options.seed, options.threads);
   }
 
-  // Runs @p work on every process; if it fails on any, it fails on all (rather than the
-  // others waiting for the one that left), each with the message it has.
+  // Runs @p work on every process; if it fails on any, it fails on all (distributed::together).
   template <class Work>
   void together(Work&& work) {
-    std::exception_ptr error;
-    try {
-      work();
-    } catch (...) {
-      error = std::current_exception();
-    }
-    if (!group_->any(error != nullptr)) return;
-    if (error) std::rethrow_exception(error);
-    throw std::runtime_error("Trainer: another process of the run failed (see its message)");
+    distributed::together(*group_, work, "Trainer: another process of the run failed (see its message)");
   }
 
   [[nodiscard]] bool writes() const { return !options_.output_dir.empty() && group_->rank() == 0; }
