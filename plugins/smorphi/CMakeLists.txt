@@ -13,6 +13,8 @@ install(DIRECTORY include/decpomdp/smorphi DESTINATION ${CMAKE_INSTALL_INCLUDEDI
 # The shipped maps (MovingAI files): training, unseen test and comparison maps.
 set(DECPOMDP_SMORPHI_MAPS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/maps CACHE INTERNAL "Source folder of the shipped Smorphi maps")
 install(DIRECTORY maps/ DESTINATION ${CMAKE_INSTALL_DATADIR}/decpomdp/smorphi/maps)
+# The shipped shape sets (smorphi-shapes/1 files): the paper's O/I robot and the tetrominoes.
+install(DIRECTORY shapes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/decpomdp/smorphi/shapes)
 
 # The `smorphi` program: one source file per subcommand.
 if(DECPOMDP_BUILD_TOOLS)

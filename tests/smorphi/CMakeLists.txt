@@ -1,6 +1,6 @@
 # The Smorphi plugin: its rules, maps, world, baselines, traces and the `smorphi` program.
 decpomdp_add_tests(smorphi_tests
-  SOURCES test_rules.cpp test_knowledge.cpp test_maps.cpp test_world.cpp test_replay.cpp test_greedy.cpp
+  SOURCES test_rules.cpp test_knowledge.cpp test_maps.cpp test_world.cpp test_shapes.cpp test_replay.cpp test_greedy.cpp
   LIBS decpomdp::smorphi)
 # Many episodes per map: too slow under the sanitizers (so not built there).
 if(NOT DECPOMDP_SANITIZE)
@@ -42,7 +42,7 @@ decpomdp_add_program_test(smorphi_cli:maps_generate_bad_size EXPECT_FAILURE
   EXPECT "^smorphi: error: --size: Value 5 not in range 11 to 64 \\(see --help\\)\n$")
 decpomdp_add_program_test(smorphi_cli:eval_greedy_json
   COMMAND ${_smorphi} eval --map ${_maps}/train/13_1.map --agents 2 --planner greedy --episodes 2 --seed 1 --json
-  EXPECT "\"episodes\":\\[\\{\"steps\":[0-9]+,\"coverage\":100\\.0,\"return\":${_number},\"terminated\":true\\},\\{[^]]*\\],\"mean_coverage\":100\\.0,\"mean_steps\":${_number},\"success_rate\":1\\.0")
+  EXPECT "\"episodes\":\\[\\{\"steps\":[0-9]+,\"coverage\":100\\.0,\"return\":${_number},\"terminated\":true,\"reconfigurations\":[0-9]+\\},\\{[^]]*\\],\"mean_coverage\":100\\.0,\"mean_steps\":${_number},\"success_rate\":1\\.0,\"mean_return\":${_number},\"mean_reconfigurations\":${_number}\\}")
 decpomdp_add_program_test(smorphi_cli:eval_random_fixed_shapes
   COMMAND ${_smorphi} eval --map ${_maps}/compare/13_1.map --agents 2 --planner random --fixed-shapes O,I --dynamic 3
     --episodes 2 --seed 2 --max-steps 200
@@ -82,3 +82,28 @@ foreach(_bad IN ITEMS "--agents;0" "--planner;best" "--episodes;0" "--seed;-1" "
 endforeach()
 decpomdp_add_program_test(smorphi_cli:no_subcommand EXPECT_FAILURE COMMAND ${_smorphi} EXPECT "^smorphi: error: ")
 decpomdp_add_program_test(smorphi_cli:help COMMAND ${_smorphi} eval --help EXPECT "--planner")
+
+# Shape sets (--shapes FILE): the map checker and eval with the seven tetrominoes, fixed
+# robots of any shape of the set, and a bad file refused with its line and column or field.
+set(_shapes ${PROJECT_SOURCE_DIR}/plugins/smorphi/shapes)
+decpomdp_add_program_test(smorphi_cli:maps_check_tetrominoes
+  COMMAND ${_smorphi} maps check ${_maps}/test/13_1.map --shapes ${_shapes}/tetrominoes.json
+  EXPECT "\no_only_coverage ${_number}\ni_only_coverage ${_number}\nj_only_coverage ${_number}\nl_only_coverage ${_number}\nt_only_coverage ${_number}\ns_only_coverage ${_number}\nz_only_coverage ${_number}\nreconfigurable_coverage 100.00\n.*fixed_team_coverage ${_number}\no_only_cells [0-9]+\ni_only_cells [0-9]+\n")
+decpomdp_add_program_test(smorphi_cli:eval_greedy_tetrominoes
+  COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --planner greedy --shapes ${_shapes}/tetrominoes.json
+    --episodes 2 --seed 1
+  EXPECT "success_rate 1.000")
+decpomdp_add_program_test(smorphi_cli:eval_fixed_tetrominoes
+  COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --planner random --shapes ${_shapes}/tetrominoes.json
+    --fixed-shapes S,Z --episodes 1 --seed 1 --max-steps 20
+  EXPECT "mean_steps 20.00")
+decpomdp_add_program_test(smorphi_cli:eval_rejects_unknown_shape EXPECT_FAILURE
+  COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --planner random --fixed-shapes S,Z --episodes 1 --seed 1
+  EXPECT "^smorphi: error: --fixed-shapes: unknown shape 'S' \\(the shapes are O, I; - for a reconfigurable robot; --shapes FILE for others\\)\n$")
+decpomdp_add_program_test(smorphi_cli:eval_rejects_bad_shape_file EXPECT_FAILURE
+  COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --planner random --shapes ${_maps}/manifest.txt
+    --episodes 1 --seed 1
+  EXPECT "^smorphi: error: [^\n]*manifest.txt:1:[0-9]+: not valid JSON[^\n]*\n$")
+decpomdp_add_program_test(smorphi_cli:maps_check_rejects_missing_shape_file EXPECT_FAILURE
+  COMMAND ${_smorphi} maps check ${_maps}/test/13_1.map --shapes ${_shapes}/none.json
+  EXPECT "^smorphi: error: [^\n]*none.json: cannot open the shape file\n$")

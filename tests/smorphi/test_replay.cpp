@@ -1,7 +1,9 @@
 // Traces replay exactly: episodes played by the random and the greedy planner are written as
 // JSON Lines, read back, and every step's legality, coverage and rewards are recomputed
-// from the spec's rules by the independent code below (its own shape table, workspace and
-// resolution), not by the world's.
+// from the spec's rules by the independent code below (its own hinge rotation, workspace
+// check and resolution), not by the world's. The shapes are the data the trace's header
+// declares (the paper's O/I set when it declares none, whose footprints and workspace
+// test_rules.cpp holds against the spec).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -23,6 +24,7 @@
 
 #include <decpomdp/smorphi/evaluate.hpp>
 #include <decpomdp/smorphi/planners.hpp>
+#include <decpomdp/smorphi/shape_file.hpp>
 #include <decpomdp/smorphi/trace.hpp>
 #include <decpomdp/smorphi/world.hpp>
 
@@ -33,11 +35,20 @@ namespace {
 using C = std::pair<int, int>;  // (x, y)
 
 // ---- The spec, written out again.
-const std::map<std::string, std::array<C, 4>> footprints{{"O", {{{0, 0}, {1, 0}, {1, 1}, {0, 1}}}},
-                                                         {"I", {{{0, 0}, {1, 0}, {2, 0}, {3, 0}}}}};
-const std::vector<C> workspace{{2, 0}, {3, 0}, {4, 0}, {0, 1}, {1, 1}, {2, 1}, {3, 1},
-                               {4, 1}, {0, 2}, {1, 2}, {2, 2}, {3, 2}, {1, 3}, {2, 3}};
 const std::array<C, 4> moves{{{0, -1}, {0, 1}, {-1, 0}, {1, 0}}};
+
+// The cell a module lands on when it turns by quarter_turns x 90 degrees (+: clockwise on
+// screen, y down) about the grid point `hinge`: its centre turns about the hinge.
+C turned(C cell, C hinge, int quarter_turns) {
+  double x = cell.first + 0.5 - hinge.first;
+  double y = cell.second + 0.5 - hinge.second;
+  for (int k = 0; k < ((quarter_turns % 4) + 4) % 4; ++k) {
+    const double nx = -y;
+    y = x;
+    x = nx;
+  }
+  return {static_cast<int>(std::floor(hinge.first + x)), static_cast<int>(std::floor(hinge.second + y))};
+}
 
 struct Replayer {
   const sm::Trace& trace;
@@ -54,9 +65,11 @@ struct Replayer {
     return out;
   }
 
-  static std::vector<C> place(const std::string& shape, C anchor) {
+  [[nodiscard]] std::vector<C> place(const std::string& shape, C anchor) const {
+    const auto index = trace.shapes.find(shape);
+    REQUIRE(index);
     std::vector<C> out;
-    for (const C& d : footprints.at(shape)) out.emplace_back(anchor.first + d.first, anchor.second + d.second);
+    for (const sm::Cell d : trace.shapes.shape(*index).footprint) out.emplace_back(anchor.first + d.x, anchor.second + d.y);
     return out;
   }
 
@@ -85,14 +98,21 @@ struct Replayer {
         shapes[r] = shape;
         proposed[r] = place(shape, {anchor.first + moves[static_cast<std::size_t>(a)].first,
                                     anchor.second + moves[static_cast<std::size_t>(a)].second});
-      } else if (fixed[r]) {
-        shapes[r] = shape;
-        proposed[r] = now[r];
-        continue;  // ok[r] stays false: a fixed robot cannot reconfigure
       } else {
-        shapes[r] = shape == "O" ? "I" : "O";
-        proposed[r] = place(shapes[r], anchor);
-        for (const C& w : workspace) spaces[r].emplace_back(anchor.first + w.first, anchor.second + w.second);
+        const auto& out = trace.shapes.transitions_from(*trace.shapes.find(shape));
+        const auto slot = static_cast<std::size_t>(a - 4);
+        if (fixed[r] || slot >= out.size()) {
+          shapes[r] = shape;
+          proposed[r] = now[r];
+          continue;  // ok[r] stays false: a fixed robot cannot reconfigure, nor a shape without that transition
+        }
+        const sm::Transition& turn = trace.shapes.transitions()[out[slot]];
+        shapes[r] = trace.shapes.shape(turn.to).name;
+        proposed[r] = now[r];
+        const C hinge{anchor.first + turn.hinge.x, anchor.second + turn.hinge.y};
+        for (const std::size_t m : turn.moving) proposed[r][m] = turned(now[r][m], hinge, turn.quarter_turns);
+        CHECK(proposed[r] == place(shapes[r], proposed[r][0]));  // the turned modules form the new shape
+        for (const sm::Cell w : turn.workspace) spaces[r].emplace_back(anchor.first + w.x, anchor.second + w.y);
       }
       ok[r] = std::all_of(proposed[r].begin(), proposed[r].end(), [&](C c) { return free(c) && dynamic.count(c) == 0; });
       for (const C& w : spaces[r]) {
@@ -155,7 +175,7 @@ struct Replayer {
 
     std::set<C> covered;
     for (const auto& r : trace.reset.robots) {
-      REQUIRE(r.cells.size() == 4);
+      REQUIRE(r.cells.size() == trace.shapes.module_count());
       const auto cells = cells_of(r);
       CHECK(cells == place(r.shape, cells[0]));
       covered.insert(cells.begin(), cells.end());
@@ -181,7 +201,7 @@ struct Replayer {
         CHECK(cells_of(step.robots[r]) == after[r]);
         if (!legal[r]) rewards[r] -= 2.0;
         const auto old = cells_of(before->robots[r]);
-        for (std::size_t k = 0; k < 4; ++k) {
+        for (std::size_t k = 0; k < old.size(); ++k) {
           if (after[r][k] == old[k]) continue;
           if (covered.count(after[r][k]) != 0) {
             rewards[r] -= 0.5;
@@ -255,8 +275,9 @@ const std::filesystem::path maps_dir = std::filesystem::path(DECPOMDP_SOURCE_DIR
 // replays it; returns how many steps were replayed.
 std::size_t play_and_replay(const std::string& map_name, std::size_t robots, sm::Controller& controller,
                             std::uint64_t seed, std::size_t episodes, std::optional<int> max_steps,
-                            std::vector<sm::RobotOptions> fixed = {}) {
-  auto map = std::make_shared<const sm::MapData>(sm::load_map(maps_dir / map_name), sm::ShapeSet::smorphi());
+                            std::vector<sm::RobotOptions> fixed = {},
+                            const sm::ShapeSet& shapes = sm::ShapeSet::smorphi()) {
+  auto map = std::make_shared<const sm::MapData>(sm::load_map(maps_dir / map_name), shapes);
   sm::WorldConfig config;
   config.robots = robots;
   config.max_steps = max_steps;
@@ -282,6 +303,7 @@ std::size_t play_and_replay(const std::string& map_name, std::size_t robots, sm:
     CHECK(written.str() == played.str());  // a loaded trace writes back as the episode wrote it
     CHECK(trace.agents == robots);
     CHECK(trace.seed == sm::episode_seed(seed, e));
+    CHECK(trace.shapes == shapes);
     std::vector<bool> is_fixed(robots, false);
     for (std::size_t r = 0; r < config.robot_options.size(); ++r) is_fixed[r] = config.robot_options[r].fixed_shape.has_value();
     Replayer{trace, is_fixed}.run();
@@ -305,6 +327,18 @@ TEST_CASE("Greedy episodes replay exactly from their traces", "[smorphi][replay]
   CHECK(play_and_replay("train/13_3.map", 2, greedy, 4, 2, std::nullopt) > 0);
   CHECK(play_and_replay("test/18_1.map", 4, greedy, 5, 1, std::nullopt) > 0);
   CHECK(play_and_replay("train/20_2.map", 5, greedy, 6, 1, std::nullopt) > 0);
+}
+
+TEST_CASE("Episodes of the seven tetromino shapes replay exactly from their traces", "[smorphi][replay][shapes]") {
+  const sm::ShapeSet tetrominoes =
+      sm::load_shape_set(std::filesystem::path(DECPOMDP_SOURCE_DIR) / "plugins/smorphi/shapes/tetrominoes.json");
+  sm::RandomController random;
+  CHECK(play_and_replay("train/13_1.map", 2, random, 7, 2, 300, {}, tetrominoes) == 600);
+  CHECK(play_and_replay("train/16_2.map", 3, random, 8, 1, 300, {sm::RobotOptions{"T"}, {}, sm::RobotOptions{"S"}},
+                        tetrominoes) == 300);
+  sm::GreedyController greedy;
+  CHECK(play_and_replay("train/13_3.map", 2, greedy, 9, 1, std::nullopt, {}, tetrominoes) > 0);
+  CHECK(play_and_replay("train/20_2.map", 5, greedy, 10, 1, std::nullopt, {}, tetrominoes) > 0);
 }
 
 namespace {

@@ -6,8 +6,8 @@ if(TARGET smorphi)
   set(_smorphi $<TARGET_FILE:smorphi>)
   set(_maps ${DECPOMDP_SMORPHI_MAPS_DIR})
   add_test(NAME smorphi:train_then_eval
-    COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DMAPS=${_maps} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/train_then_eval.cmake)
+    COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DMAPS=${_maps} -DSOURCE=${PROJECT_SOURCE_DIR}
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work -P ${CMAKE_CURRENT_SOURCE_DIR}/train_then_eval.cmake)
   add_test(NAME smorphi:compare
     COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DMAPS=${_maps} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/compare
       -P ${CMAKE_CURRENT_SOURCE_DIR}/compare.cmake)
@@ -23,7 +23,7 @@ if(TARGET smorphi)
     EXPECT "^smorphi: error: [^\n]*none.ckpt[^\n]*\n$")
   decpomdp_add_program_test(smorphi:train_bad_shape EXPECT_FAILURE
     COMMAND ${_smorphi} train --size 13 --fixed-shapes O,Q --out ${CMAKE_CURRENT_BINARY_DIR}/bad
-    EXPECT "^smorphi: error: --fixed-shapes: unknown shape 'Q' \\(use a shape name or - for a reconfigurable robot\\)\n$")
+    EXPECT "^smorphi: error: --fixed-shapes: unknown shape 'Q' \\(the shapes are O, I; - for a reconfigurable robot; --shapes FILE for others\\)\n$")
   # Integer options take whole numbers that fit 64 bits: no wrap-around of "-5", no saturation.
   foreach(_bad IN ITEMS "train;--steps;-5;must be a whole number, got '-5'"
                         "train;--seed;-1;must be a whole number, got '-1'"

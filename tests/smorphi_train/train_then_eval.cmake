@@ -170,4 +170,36 @@ if(NOT _rounds EQUAL 2 OR NOT EXISTS ${_imitated}/policy-best.ckpt)
   message(FATAL_ERROR "config.json records ${_rounds} imitation rounds, or policy-best.ckpt is missing")
 endif()
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_imitated}/policy.ckpt)
-message("train, resume, imitate and eval --policy: ok")
+# Another shape set (--shapes): recorded in config.json and in the policy, whose eval needs
+# no flag; fixed robots of any of its shapes; another set given with the policy is refused,
+# naming the shapes.
+set(_shapes ${SOURCE}/plugins/smorphi/shapes)
+set(_tetro ${WORK}/tetrominoes)
+run(train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 40 --eval-interval 1 --eval-episodes 1 --generated
+  --mask --shapes ${_shapes}/tetrominoes.json --fixed-shapes -,T --set num_envs=2 --set batch_size=256
+  --set minibatch_size=128 --set epochs=1 --set hidden_sizes=16 --quiet --steps 256 --out ${_tetro})
+file(READ ${_tetro}/config.json _config)
+string(JSON _shape_count LENGTH "${_config}" smorphi shapes shapes)
+string(JSON _fixed GET "${_config}" smorphi fixed_shapes)
+if(NOT _shape_count EQUAL 7 OR NOT _fixed STREQUAL "-,T")
+  message(FATAL_ERROR "config.json of a tetromino run: ${_shape_count} shapes, fixed ${_fixed}")
+endif()
+run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_tetro}/policy.ckpt
+  --trace ${WORK}/tetromino.jsonl)
+file(STRINGS ${WORK}/tetromino.jsonl _header LIMIT_COUNT 1)
+string(JSON _trace_shapes LENGTH "${_header}" shapes shapes)
+if(NOT _trace_shapes EQUAL 7)
+  message(FATAL_ERROR "the trace header does not hold the seven shapes: ${_header}")
+endif()
+run(render --trace ${WORK}/tetromino.jsonl --out ${WORK}/tetromino.svg)
+execute_process(COMMAND ${SMORPHI} eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --shapes
+  ${_shapes}/smorphi.json --policy ${_tetro}/policy.ckpt RESULT_VARIABLE _rc ERROR_VARIABLE _err)
+if(_rc EQUAL 0 OR NOT _err MATCHES "policy.ckpt was trained with the shapes O, I, J, L, T, S, Z, not the --shapes file's O, I")
+  message(FATAL_ERROR "eval --policy accepted another shape set (${_rc}): ${_err}")
+endif()
+execute_process(COMMAND ${SMORPHI} eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --shapes
+  ${_shapes}/tetrominoes.json --policy ${_run}/policy.ckpt RESULT_VARIABLE _rc ERROR_VARIABLE _err)
+if(_rc EQUAL 0 OR NOT _err MATCHES "policy.ckpt was trained with the shapes \\[\"O\",\"I\"\\], not")
+  message(FATAL_ERROR "an O/I policy accepted the tetromino set (${_rc}): ${_err}")
+endif()
+message("train, resume, imitate, shapes and eval --policy: ok")

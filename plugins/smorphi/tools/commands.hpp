@@ -73,8 +73,17 @@ class UsageError : public std::runtime_error {
 std::vector<decpomdp::smorphi::RobotOptions> parse_fixed_shapes(const std::string& list, std::size_t agents,
                                                                 const decpomdp::smorphi::ShapeSet& shapes);
 
+/// Registers `--shapes FILE` (a shape file, docs/smorphi.md): the file is read as the flag
+/// is parsed, into @p shapes, so a bad file is refused before the command runs.
+void add_shapes_flag(CLI::App& command, decpomdp::smorphi::ShapeSet& shapes);
+
+/// The shape names of a set, `O, I`, for messages.
+std::string shape_names(const decpomdp::smorphi::ShapeSet& shapes);
+
 /// The world settings that `smorphi train`, `eval` and `compare` share.
 struct WorldFlags {
+  /// `--shapes FILE`: the robots' shapes and transitions (default: the paper's O/I set).
+  decpomdp::smorphi::ShapeSet shapes = decpomdp::smorphi::ShapeSet::smorphi();
   std::size_t agents = 2;
   std::string fixed_shapes;  ///< `--fixed-shapes`: see parse_fixed_shapes()
   bool mask = false;         ///< the knowledge mask
@@ -86,17 +95,18 @@ struct WorldFlags {
   int window = 6;
 };
 
-/// Registers the world flags (all of WorldFlags but `agents`) on a command, once for all
-/// commands.
+/// Registers the world flags (all of WorldFlags but `agents`, `--shapes` included) on a
+/// command, once for all commands.
 void add_world_flags(CLI::App& command, WorldFlags& flags);
 
-/// The world configuration these flags describe on a map of these shapes. Throws
+/// The world configuration these flags describe (on maps of the flags' shapes). Throws
 /// UsageError on a bad `--fixed-shapes`.
-decpomdp::smorphi::WorldConfig world_config(const WorldFlags& flags, const decpomdp::smorphi::ShapeSet& shapes);
+decpomdp::smorphi::WorldConfig world_config(const WorldFlags& flags);
 
 /// What a policy needs of the world, as the policy file and config.json record it: mask
-/// mode, window, next-step and shared-shapes options, robots, fixed shapes, shape names.
-nlohmann::json world_options_json(const WorldFlags& flags, const decpomdp::smorphi::ShapeSet& shapes);
+/// mode, window, next-step and shared-shapes options, robots, fixed shapes, the shape
+/// names and the whole shape set (`shape_set`, in the shape file format).
+nlohmann::json world_options_json(const WorldFlags& flags);
 
 /// A map to evaluate on and its name in reports.
 struct NamedMap {
@@ -105,8 +115,9 @@ struct NamedMap {
 };
 
 /// `SIZE:FIRST:COUNT`: the generator's SIZE x SIZE maps of seeds FIRST..FIRST+COUNT-1, named
-/// `generated:SIZE:SEED`. Throws UsageError (naming @p flag) on a bad spec.
-std::vector<NamedMap> generated_maps(const std::string& spec, const std::string& flag);
+/// `generated:SIZE:SEED`, analysed for @p shapes. Throws UsageError (naming @p flag) on a bad spec.
+std::vector<NamedMap> generated_maps(const std::string& spec, const std::string& flag,
+                                     const decpomdp::smorphi::ShapeSet& shapes);
 
 /// The settings of one training run: `smorphi train`'s options.
 struct TrainOptions : WorldFlags {

@@ -143,7 +143,7 @@ RunState run_state(const TrainOptions& run) {
 
 // The evaluation world on a map: the runs' robots and world settings.
 sm::World eval_world(const NamedMap& map, const TrainOptions& t) {
-  return sm::make_world(map.data, world_config(t, map.data->shapes()));
+  return sm::make_world(map.data, world_config(t));
 }
 
 std::unique_ptr<sm::Controller> baseline(const std::string& name) {
@@ -283,14 +283,14 @@ void run_compare(CompareOptions o) {
   const fs::path runs_dir = o.runs.empty() ? out : fs::path(o.runs);
   std::vector<NamedMap> test_maps;  // loaded once, shared by every evaluation
   if (o.eval_maps.rfind("generated:", 0) == 0) {
-    test_maps = generated_maps(std::to_string(o.train.size) + ":" + o.eval_maps.substr(10), "--eval-maps");
+    test_maps = generated_maps(std::to_string(o.train.size) + ":" + o.eval_maps.substr(10), "--eval-maps", o.train.shapes);
   } else {
     const sm::MapSet set = o.eval_maps == "compare"      ? sm::MapSet::comparison
                            : o.eval_maps == "validation" ? sm::MapSet::validation
                                                           : sm::MapSet::test;
     for (const fs::path& map : sm::shipped_maps(o.train.maps_dir, set, o.train.size)) {
       test_maps.push_back(
-          {task_name(map), std::make_shared<const sm::MapData>(sm::load_map(map), sm::ShapeSet::smorphi())});
+          {task_name(map), std::make_shared<const sm::MapData>(sm::load_map(map), o.train.shapes)});
     }
   }
   const std::size_t workers = std::max<std::size_t>(o.train.threads, 1);

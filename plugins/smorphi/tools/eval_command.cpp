@@ -24,6 +24,7 @@
 #include <decpomdp/smorphi/learning.hpp>
 #include <decpomdp/smorphi/planners.hpp>
 #include <decpomdp/smorphi/render.hpp>
+#include <decpomdp/smorphi/shape_file.hpp>
 #include <decpomdp/smorphi/trace.hpp>
 #include <decpomdp/smorphi/world.hpp>
 
@@ -97,6 +98,22 @@ void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, 
     agree(flag, count(flag), *value, trained[key]);
     *value = trained[key].get<bool>();
   }
+  if (trained.contains("shape_set")) {
+    const sm::ShapeSet recorded = sm::shape_set_from_json(trained["shape_set"], file + ": environment.shape_set");
+    if (count("--shapes") && !(recorded == f.shapes)) {
+      throw UsageError(file + " was trained with the shapes " + shape_names(recorded) +
+                       (shape_names(recorded) == shape_names(f.shapes) ? " (with other footprints or transitions)" : "") +
+                       ", not the --shapes file's " + shape_names(f.shapes) + " (leave --shapes out to take the policy's)");
+    }
+    f.shapes = recorded;
+  } else if (trained.contains("shapes")) {
+    // Files from before shape sets were recorded name their shapes only (the O/I set).
+    nlohmann::json names = nlohmann::json::array();
+    for (const sm::Shape& s : f.shapes.shapes()) names.push_back(s.name);
+    if (trained["shapes"] != names) {
+      throw UsageError(file + " was trained with the shapes " + trained["shapes"].dump() + ", not " + names.dump());
+    }
+  }
   if (trained.contains("fixed_shapes")) {
     agree("--fixed-shapes", count("--fixed-shapes"), f.fixed_shapes, trained["fixed_shapes"]);
     f.fixed_shapes = trained["fixed_shapes"].get<std::string>();
@@ -112,10 +129,10 @@ std::unique_ptr<sm::Controller> make_controller(const EvalOptions& o) {
 }
 
 std::vector<NamedMap> eval_maps(const EvalOptions& o) {
-  if (!o.generated.empty()) return generated_maps(o.generated, "--generated");
+  if (!o.generated.empty()) return generated_maps(o.generated, "--generated", o.shapes);
   std::vector<NamedMap> out;
   for (const std::string& path : o.maps) {
-    auto map = std::make_shared<const sm::MapData>(sm::load_map(path), sm::ShapeSet::smorphi());
+    auto map = std::make_shared<const sm::MapData>(sm::load_map(path), o.shapes);
     const sm::MapReport report = map->report();
     if (report.uncoverable > 0) {
       std::cerr << "smorphi: warning: " << path << ": " << report.uncoverable << " of " << report.free
@@ -135,6 +152,7 @@ nlohmann::ordered_json summary_json(const sm::EvaluationSummary& summary) {
     e["coverage"] = r.coverage;
     e["return"] = r.total_return;
     e["terminated"] = r.terminated;
+    e["reconfigurations"] = r.reconfigurations;
     episodes.push_back(std::move(e));
   }
   j["episodes"] = std::move(episodes);
@@ -142,6 +160,7 @@ nlohmann::ordered_json summary_json(const sm::EvaluationSummary& summary) {
   j["mean_steps"] = summary.mean_steps;
   j["success_rate"] = summary.success_rate;
   j["mean_return"] = summary.mean_return;
+  j["mean_reconfigurations"] = summary.mean_reconfigurations;
   return j;
 }
 
@@ -154,7 +173,7 @@ void run_eval(const EvalOptions& o) {
     sm::EvaluationSummary pooled;
     nlohmann::ordered_json per_map = nlohmann::ordered_json::array();
     for (const NamedMap& m : maps) {
-      sm::World world = sm::make_world(m.data, world_config(o, m.data->shapes()));
+      sm::World world = sm::make_world(m.data, world_config(o));
       const sm::EvaluationSummary summary = sm::evaluate(world, *controller, o.episodes, o.seed);
       pooled.episodes.insert(pooled.episodes.end(), summary.episodes.begin(), summary.episodes.end());
       if (o.json) {
@@ -180,13 +199,14 @@ void run_eval(const EvalOptions& o) {
       std::cout << j.dump() << "\n";
       return;
     }
-    std::printf("maps %zu\nepisodes %zu\nmean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.3f\nmean_return %.2f\n",
+    std::printf("maps %zu\nepisodes %zu\nmean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.3f\nmean_return %.2f\n"
+                "mean_reconfigurations %.2f\n",
                 maps.size(), pooled.episodes.size(), pooled.mean_coverage, pooled.mean_steps, pooled.success_rate,
-                pooled.mean_return);
+                pooled.mean_return, pooled.mean_reconfigurations);
     return;
   }
   const auto& map = maps.front().data;
-  sm::World world = sm::make_world(map, world_config(o, map->shapes()));
+  sm::World world = sm::make_world(map, world_config(o));
 
   const bool tty = isatty(fileno(stdout)) != 0;
   sm::TerminalView view(std::cout, std::chrono::milliseconds(o.show_delay_ms.value_or(tty ? 80 : 0)), tty);
@@ -225,8 +245,9 @@ void run_eval(const EvalOptions& o) {
     std::printf("episode %zu: steps %d, coverage %.2f %%, return %.2f, %s\n", e, r.steps, r.coverage, r.total_return,
                 r.terminated ? "terminated" : "truncated");
   }
-  std::printf("mean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.3f\nmean_return %.2f\n", summary.mean_coverage,
-              summary.mean_steps, summary.success_rate, summary.mean_return);
+  std::printf("mean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.3f\nmean_return %.2f\nmean_reconfigurations %.2f\n",
+              summary.mean_coverage, summary.mean_steps, summary.success_rate, summary.mean_return,
+              summary.mean_reconfigurations);
 }
 
 }  // namespace
@@ -274,7 +295,8 @@ std::vector<sm::RobotOptions> parse_fixed_shapes(const std::string& list, std::s
     sm::RobotOptions o;
     if (item != "-") {
       if (!shapes.find(item)) {
-        throw UsageError("--fixed-shapes: unknown shape '" + item + "' (use a shape name or - for a reconfigurable robot)");
+        throw UsageError("--fixed-shapes: unknown shape '" + item + "' (the shapes are " + shape_names(shapes) +
+                         "; - for a reconfigurable robot; --shapes FILE for others)");
       }
       o.fixed_shape = item;
     }
@@ -288,7 +310,7 @@ std::vector<sm::RobotOptions> parse_fixed_shapes(const std::string& list, std::s
   return out;
 }
 
-std::vector<NamedMap> generated_maps(const std::string& spec, const std::string& flag) {
+std::vector<NamedMap> generated_maps(const std::string& spec, const std::string& flag, const sm::ShapeSet& shapes) {
   const auto fail = [&] { return UsageError(flag + ": expected SIZE:FIRST:COUNT (e.g. 13:1001:20), got '" + spec + "'"); };
   std::vector<std::uint64_t> parts;
   std::stringstream in(spec);
@@ -304,14 +326,29 @@ std::vector<NamedMap> generated_maps(const std::string& spec, const std::string&
     g.size = static_cast<int>(parts[0]);
     g.seed = parts[1] + k;
     out.push_back({"generated:" + std::to_string(g.size) + ":" + std::to_string(g.seed),
-                   std::make_shared<const sm::MapData>(sm::generate_map(g), sm::ShapeSet::smorphi())});
+                   std::make_shared<const sm::MapData>(sm::generate_map(g), shapes)});
   }
   return out;
 }
 
+void add_shapes_flag(CLI::App& c, sm::ShapeSet& shapes) {
+  c.add_option("--shapes", "The robots' shapes and transitions, a shape file (JSON, docs/smorphi.md; default: the "
+                            "paper's O and I, plugins/smorphi/shapes/smorphi.json)")
+      ->type_name("FILE")
+      ->each([&shapes](const std::string& path) { shapes = sm::load_shape_set(path); });
+}
+
+std::string shape_names(const sm::ShapeSet& shapes) {
+  std::string out;
+  for (const sm::Shape& s : shapes.shapes()) out += (out.empty() ? "" : ", ") + s.name;
+  return out;
+}
+
 void add_world_flags(CLI::App& c, WorldFlags& f) {
+  add_shapes_flag(c, f.shapes);
   c.add_option("--fixed-shapes", f.fixed_shapes,
-               "Comma-separated shape per robot for fixed-morphology robots, - for a reconfigurable one (e.g. O,I)");
+               "Comma-separated shape per robot for fixed-morphology robots (any shape of the set), - for a "
+               "reconfigurable one (e.g. O,I)");
   auto* mask = c.add_flag("--mask", f.mask,
                           "The knowledge mask: forbid the actions a robot can know fail (known obstacles, the map's edge, "
                           "what it sees); unknown cells stay allowed");
@@ -329,10 +366,10 @@ void add_world_flags(CLI::App& c, WorldFlags& f) {
   c.add_option("--window", f.window, "Observation window side")->capture_default_str()->check(CLI::Range(1, 64));
 }
 
-sm::WorldConfig world_config(const WorldFlags& flags, const sm::ShapeSet& shapes) {
+sm::WorldConfig world_config(const WorldFlags& flags) {
   sm::WorldConfig config;
   config.robots = flags.agents;
-  config.robot_options = parse_fixed_shapes(flags.fixed_shapes, flags.agents, shapes);
+  config.robot_options = parse_fixed_shapes(flags.fixed_shapes, flags.agents, flags.shapes);
   config.dynamic_obstacles = flags.dynamic;
   config.window = flags.window;
   config.next_step = flags.next_step;
@@ -342,17 +379,20 @@ sm::WorldConfig world_config(const WorldFlags& flags, const sm::ShapeSet& shapes
   return config;
 }
 
-nlohmann::json world_options_json(const WorldFlags& flags, const sm::ShapeSet& shapes) {
+nlohmann::json world_options_json(const WorldFlags& flags) {
   nlohmann::json names = nlohmann::json::array();
-  for (const sm::Shape& s : shapes.shapes()) names.push_back(s.name);
-  return {{"agents", flags.agents},
+  for (const sm::Shape& s : flags.shapes.shapes()) names.push_back(s.name);
+  nlohmann::json j{{"agents", flags.agents},
           {"fixed_shapes", flags.fixed_shapes},
-          {"mask", sm::mask_name(world_config(flags, shapes).mask)},
+          {"mask", sm::mask_name(world_config(flags).mask)},
           {"window", flags.window},
           {"next_step", flags.next_step},
           {"share_shapes", flags.share_shapes},
           {"max_steps", flags.max_steps ? nlohmann::json(*flags.max_steps) : nlohmann::json("default")},
           {"shapes", names}};
+  // The paper's set is what a file without `shape_set` means, so its policies stay as they were.
+  if (!(flags.shapes == sm::ShapeSet::smorphi())) j["shape_set"] = sm::shape_set_json(flags.shapes);
+  return j;
 }
 
 }  // namespace smorphi_cli

@@ -24,6 +24,7 @@ namespace sm = decpomdp::smorphi;
 struct CheckOptions {
   std::string file;
   bool json = false;
+  sm::ShapeSet shapes = sm::ShapeSet::smorphi();
 };
 
 struct GenerateOptions {
@@ -33,17 +34,24 @@ struct GenerateOptions {
   bool comparison = false;
   double min_density = 0.10;
   double max_density = 0.20;
+  sm::ShapeSet shapes = sm::ShapeSet::smorphi();
 };
 
-std::string coverage_key(const std::string& shape) {
+std::string lower(const std::string& shape) {
   std::string key;
   for (char c : shape) key += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return key + "_only_coverage";
+  return key;
 }
+
+// `o_only_coverage`: what one robot fixed in the shape covers (spec section 8).
+std::string coverage_key(const std::string& shape) { return lower(shape) + "_only_coverage"; }
+
+// `i_only_cells`: the coverable cells that only this shape's placements cover.
+std::string cells_key(const std::string& shape) { return lower(shape) + "_only_cells"; }
 
 void run_check(const CheckOptions& o) {
   const sm::Grid grid = sm::load_map(o.file);
-  const sm::MapReport r = sm::MapData(grid, sm::ShapeSet::smorphi()).report();
+  const sm::MapReport r = sm::MapData(grid, o.shapes).report();
   if (o.json) {
     nlohmann::ordered_json j;
     j["width"] = r.width;
@@ -56,6 +64,7 @@ void run_check(const CheckOptions& o) {
     j["uncoverable"] = r.uncoverable;
     j["obstacle_density"] = r.obstacle_density;
     j["fixed_team_coverage"] = r.fixed_team_coverage;
+    for (std::size_t s = 0; s < r.shape_names.size(); ++s) j[cells_key(r.shape_names[s])] = r.only_by_shape[s];
     std::cout << j.dump() << "\n";
     return;
   }
@@ -68,6 +77,9 @@ void run_check(const CheckOptions& o) {
   std::printf("reconfigurable_coverage %.2f\n", r.reconfigurable_coverage);
   std::printf("uncoverable %zu\nobstacle_density %.2f\nfixed_team_coverage %.2f\n", r.uncoverable, r.obstacle_density,
               r.fixed_team_coverage);
+  for (std::size_t s = 0; s < r.shape_names.size(); ++s) {
+    std::printf("%s %zu\n", cells_key(r.shape_names[s]).c_str(), r.only_by_shape[s]);
+  }
 }
 
 void run_generate(const GenerateOptions& o) {
@@ -79,10 +91,13 @@ void run_generate(const GenerateOptions& o) {
   g.max_density = o.max_density;
   const sm::Grid grid = sm::generate_map(g);
   sm::save_map(grid, o.out);
-  const sm::MapReport r = sm::MapData(grid, sm::ShapeSet::smorphi()).report();
-  std::printf("wrote %s: %dx%d, %zu free, %zu narrow, density %.1f %%, O-only %.1f %%, I-only %.1f %%\n",
-              o.out.c_str(), r.width, r.height, r.free, r.narrow, r.obstacle_density, r.fixed_coverage[0],
-              r.fixed_coverage[1]);
+  const sm::MapReport r = sm::MapData(grid, o.shapes).report();
+  std::printf("wrote %s: %dx%d, %zu free, %zu narrow, density %.1f %%", o.out.c_str(), r.width, r.height, r.free,
+              r.narrow, r.obstacle_density);
+  for (std::size_t s = 0; s < r.shape_names.size(); ++s) {
+    std::printf(", %s-only %.1f %%", r.shape_names[s].c_str(), r.fixed_coverage[s]);
+  }
+  std::printf("\n");
 }
 
 }  // namespace
@@ -93,10 +108,11 @@ void add_maps_command(CLI::App& app) {
 
   auto check = std::make_shared<CheckOptions>();
   CLI::App* c = maps->add_subcommand(
-      "check", "Print a map's size, free, coverable and narrow cells and the coverage O-only, I-only and "
-               "reconfigurable robots can reach");
+      "check", "Print a map's size, free, coverable and narrow cells, the coverage a robot fixed in each shape "
+               "and a reconfigurable one can reach, and the cells only one shape reaches");
   c->add_option("file", check->file, "The map file")->required();
   c->add_flag("--json", check->json, "Print one JSON object");
+  add_shapes_flag(*c, check->shapes);
   c->callback([check] { run_check(*check); });
 
   auto gen = std::make_shared<GenerateOptions>();
@@ -108,6 +124,7 @@ void add_maps_command(CLI::App& app) {
               "A comparison map: one fixed O plus one fixed I robot cannot cover it either");
   g->add_option("--min-density", gen->min_density, "Lowest obstacle density (0 to 1)")->capture_default_str();
   g->add_option("--max-density", gen->max_density, "Highest obstacle density (0 to 1)")->capture_default_str();
+  add_shapes_flag(*g, gen->shapes);
   g->callback([gen] { run_generate(*gen); });
 }
 

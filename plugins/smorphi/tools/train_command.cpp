@@ -32,6 +32,7 @@
 #include <decpomdp/mappo.hpp>
 #include <decpomdp/smorphi/imitation.hpp>
 #include <decpomdp/smorphi/learning.hpp>
+#include <decpomdp/smorphi/shape_file.hpp>
 #include <decpomdp/smorphi/world.hpp>
 #include <decpomdp/train/curves.hpp>
 
@@ -63,8 +64,8 @@ std::vector<fs::path> validation_maps(const TrainOptions& o) {
   return sm::shipped_maps(o.maps_dir, sm::MapSet::validation, o.size);
 }
 
-std::shared_ptr<const sm::MapData> analysed(const fs::path& p) {
-  return std::make_shared<const sm::MapData>(sm::load_map(p), sm::ShapeSet::smorphi());
+std::shared_ptr<const sm::MapData> analysed(const fs::path& p, const sm::ShapeSet& shapes) {
+  return std::make_shared<const sm::MapData>(sm::load_map(p), shapes);
 }
 
 decpomdp::ppo::Config training_config(const TrainOptions& o) {
@@ -96,10 +97,11 @@ nlohmann::json world_section(const TrainOptions& o) {
   for (const fs::path& p : validation_maps(o)) s["validation_maps"].push_back(p.string());
   s["agents"] = o.agents;
   s["fixed_shapes"] = o.fixed_shapes;
-  s["mask"] = sm::mask_name(world_config(o, sm::ShapeSet::smorphi()).mask);
+  s["mask"] = sm::mask_name(world_config(o).mask);
   s["window"] = o.window;
   s["next_step"] = o.next_step;
   s["share_shapes"] = o.share_shapes;
+  if (!(o.shapes == sm::ShapeSet::smorphi())) s["shapes"] = sm::shape_set_json(o.shapes);
   s["dynamic_obstacles"] = o.dynamic ? nlohmann::json(*o.dynamic) : nlohmann::json("default");
   s["max_steps"] = o.max_steps ? nlohmann::json(*o.max_steps) : nlohmann::json("default");
   s["preset"] = o.preset;
@@ -191,21 +193,19 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
   if (o.out.empty()) throw UsageError("--out is required");
   std::vector<sm::World> evaluation_worlds;
   for (const fs::path& p : validation_maps(o)) {
-    auto data = analysed(p);
-    evaluation_worlds.push_back(sm::make_world(data, world_config(o, data->shapes())));
+    evaluation_worlds.push_back(sm::make_world(analysed(p, o.shapes), world_config(o)));
   }
   std::vector<sm::World> worlds;
   if (o.generated) {
     // The world's own map only fixes the size and the shapes: every episode draws a new one.
     sm::GeneratorOptions generate;
     generate.size = o.size;
-    sm::WorldConfig config = world_config(o, sm::ShapeSet::smorphi());
+    sm::WorldConfig config = world_config(o);
     config.generate = generate;
-    worlds.push_back(sm::make_world(analysed(validation_maps(o).front()), config));
+    worlds.push_back(sm::make_world(analysed(validation_maps(o).front(), o.shapes), config));
   }
   for (const fs::path& p : training_maps(o)) {
-    auto data = analysed(p);
-    worlds.push_back(sm::make_world(data, world_config(o, data->shapes())));
+    worlds.push_back(sm::make_world(analysed(p, o.shapes), world_config(o)));
   }
 
   const decpomdp::ppo::Config config = training_config(o);
@@ -224,7 +224,7 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
                                                    evaluation_worlds, config, options);
     trainer.spread_over(group);
-    trainer.describe_environment(world_options_json(o, sm::ShapeSet::smorphi()));
+    trainer.describe_environment(world_options_json(o));
     // policy-best.ckpt: the best sampled coverage, the sampled return breaking ties.
     trainer.rank_evaluations_by([](const decpomdp::train::EvaluationResult& e, const decpomdp::train::EvaluationResult& best) {
       const double c = coverage_of(e.sampled);

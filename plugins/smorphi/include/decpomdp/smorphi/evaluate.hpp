@@ -54,6 +54,7 @@ struct EvaluationSummary {
   double mean_steps = 0.0;              ///< mean episode length (all episodes)
   double mean_return = 0.0;             ///< mean total return
   double success_rate = 0.0;            ///< share of episodes that reached full coverage (0 to 1)
+  double mean_reconfigurations = 0.0;   ///< mean accepted reconfigurations per episode (all robots)
 };
 
 /// @brief The means of a list of episodes.
@@ -67,6 +68,7 @@ struct EvaluationSummary {
     summary.mean_steps += r.steps;
     summary.mean_return += r.total_return;
     summary.success_rate += r.terminated ? 1.0 : 0.0;
+    summary.mean_reconfigurations += static_cast<double>(r.reconfigurations);
   }
   if (!summary.episodes.empty()) {
     const auto k = static_cast<double>(summary.episodes.size());
@@ -74,6 +76,7 @@ struct EvaluationSummary {
     summary.mean_steps /= k;
     summary.mean_return /= k;
     summary.success_rate /= k;
+    summary.mean_reconfigurations /= k;
   }
   return summary;
 }

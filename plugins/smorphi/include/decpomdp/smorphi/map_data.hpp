@@ -37,6 +37,7 @@ struct MapReport {
   double obstacle_density = 0.0;           ///< blocked cells / all cells x 100
   std::vector<std::string> shape_names;    ///< the shapes, in index order
   std::vector<double> fixed_coverage;      ///< per shape: best share (%) of coverable cells one robot fixed in it covers
+  std::vector<std::size_t> only_by_shape;  ///< per shape: coverable cells no other shape's placement of the component covers
   double fixed_team_coverage = 0.0;        ///< best share (%) a team of one fixed robot per shape covers
   double reconfigurable_coverage = 0.0;    ///< coverable / free x 100
 };
@@ -198,6 +199,7 @@ class MapData {
     r.obstacle_density = 100.0 * static_cast<double>(cells() - r.free) / static_cast<double>(cells());
     for (const Shape& s : shapes_.shapes()) r.shape_names.push_back(s.name);
     r.fixed_coverage = fixed_coverage_;
+    r.only_by_shape = only_by_shape_;
     r.fixed_team_coverage = fixed_team_coverage_;
     r.reconfigurable_coverage = r.free == 0 ? 0.0 : 100.0 * static_cast<double>(r.coverable) / static_cast<double>(r.free);
     return r;
@@ -348,6 +350,9 @@ class MapData {
     start_by_shape_.assign(shapes_.size(), {});
     if (best < 0) return;  // no legal placement at all
     std::vector<std::uint8_t> base_covers(n, 0);
+    constexpr std::int32_t no_shape = -1;
+    constexpr std::int32_t several_shapes = -2;
+    std::vector<std::int32_t> covering_shape(n, no_shape);  // the one shape whose placements cover the cell
     for (std::size_t id : members[static_cast<std::size_t>(best)]) {
       const std::size_t s = id / n;
       const auto anchor = static_cast<std::int32_t>(id % n);
@@ -357,8 +362,14 @@ class MapData {
       for (std::size_t k = 0; k < m; ++k) {
         const auto cell = static_cast<std::size_t>(anchor + footprint_delta_[s * m + k]);
         coverable_[cell] = 1;
+        std::int32_t& who = covering_shape[cell];
+        who = who == no_shape || who == static_cast<std::int32_t>(s) ? static_cast<std::int32_t>(s) : several_shapes;
         if (s == 0) base_covers[cell] = 1;
       }
+    }
+    only_by_shape_.assign(shapes_.size(), 0);
+    for (const std::int32_t who : covering_shape) {
+      if (who >= 0) ++only_by_shape_[static_cast<std::size_t>(who)];
     }
     for (std::size_t i = 0; i < n; ++i) {
       coverable_count_ += coverable_[i];
@@ -461,6 +472,7 @@ class MapData {
   std::size_t coverable_count_ = 0;
   std::size_t narrow_count_ = 0;
   std::vector<double> fixed_coverage_;
+  std::vector<std::size_t> only_by_shape_;
   double fixed_team_coverage_ = 0.0;
 };
 

@@ -92,6 +92,36 @@ inline double overlap_with_cell(const std::vector<Point>& polygon, int cx, int c
   return std::abs(area) / 2.0;
 }
 
+// The grid points that are corners of both cells (none, one or two).
+inline std::vector<Cell> shared_corners(Cell a, Cell b) {
+  std::vector<Cell> out;
+  for (int dy = 0; dy <= 1; ++dy) {
+    for (int dx = 0; dx <= 1; ++dx) {
+      const Cell p{a.x + dx, a.y + dy};
+      if (p.x - b.x >= 0 && p.x - b.x <= 1 && p.y - b.y >= 0 && p.y - b.y <= 1) out.push_back(p);
+    }
+  }
+  return out;
+}
+
+// Whether the cells form one piece through shared sides.
+inline bool edge_connected(const std::vector<Cell>& cells) {
+  std::vector<bool> reached(cells.size(), false);
+  std::vector<std::size_t> todo{0};
+  reached[0] = true;
+  while (!todo.empty()) {
+    const Cell c = cells[todo.back()];
+    todo.pop_back();
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      if (!reached[i] && std::abs(cells[i].x - c.x) + std::abs(cells[i].y - c.y) == 1) {
+        reached[i] = true;
+        todo.push_back(i);
+      }
+    }
+  }
+  return std::all_of(reached.begin(), reached.end(), [](bool r) { return r; });
+}
+
 // The cell whose centre a module lands on after rotating about the hinge.
 inline Cell rotate_cell(Cell c, Cell hinge, int quarter_turns) {
   // Work in doubled coordinates so cell centres are integers.
@@ -190,7 +220,9 @@ class ShapeSet {
 
   /// @brief Adds a shape.
   /// @param shape Its name (unique, not empty, no `,`) and footprint (distinct cells, the
-  /// first (0, 0), as many modules as the shapes already added, at most max_modules).
+  /// first (0, 0), as many modules as the shapes already added, at most max_modules; a
+  /// chain in module order, each module sharing a corner, its hinge, with the next; all of
+  /// them one edge-connected piece).
   /// @return The new shape's index.
   std::size_t add_shape(Shape shape) {
     const std::string where = "ShapeSet::add_shape(\"" + shape.name + "\"): ";
@@ -216,6 +248,17 @@ class ShapeSet {
         }
       }
     }
+    // The modules are a chain: each is hinged to the next at a grid point they share.
+    for (std::size_t m = 0; m + 1 < shape.footprint.size(); ++m) {
+      if (detail::shared_corners(shape.footprint[m], shape.footprint[m + 1]).empty()) {
+        throw std::invalid_argument(where + "modules M" + std::to_string(m + 1) + " and M" + std::to_string(m + 2) +
+                                    " are hinged together but share no corner");
+      }
+    }
+    if (!detail::edge_connected(shape.footprint)) {
+      throw std::invalid_argument(where + "the modules are not edge-connected (each must share a side with another, "
+                                          "in one piece)");
+    }
     shapes_.push_back(std::move(shape));
     outgoing_.emplace_back();
     return shapes_.size() - 1;
@@ -225,8 +268,11 @@ class ShapeSet {
   /// and must land exactly on shape @p to (possibly shifted, if M1 moves).
   /// @param from Name of the shape before.
   /// @param to Name of the shape after.
-  /// @param moving 0-based indices of the rotating modules.
-  /// @param hinge The grid point they rotate about, relative to the anchor.
+  /// @param moving 0-based indices of the rotating modules: the first or the last ones of
+  /// the chain (not all), so they turn at one joint.
+  /// @param hinge The grid point they rotate about, relative to the anchor: a corner that the
+  /// two modules of that joint share. The turning modules must sweep through no module that
+  /// stays.
   /// @param quarter_turns Rotation in quarter turns (+ clockwise on screen), not 0.
   /// @param workspace The cells that must be free, relative to the anchor; by default the
   /// cells the moving modules sweep (swept_cells).
@@ -252,6 +298,22 @@ class ShapeSet {
       moves[m] = true;
     }
     if (moving.empty()) throw std::invalid_argument(where + "no module moves");
+    // The hinge model: the modules on one side of a joint of the chain turn about a corner
+    // that the joint's two modules share.
+    const std::size_t moved = moving.size();
+    const bool head = std::all_of(moves.begin(), moves.begin() + static_cast<std::ptrdiff_t>(moved), [](bool b) { return b; });
+    const bool tail = std::all_of(moves.end() - static_cast<std::ptrdiff_t>(moved), moves.end(), [](bool b) { return b; });
+    if (moved == before.size() || (!head && !tail)) {
+      throw std::invalid_argument(where + "the moving modules must be the first or the last ones of the chain "
+                                          "(M1..Mk or Mk..Mn, not all)");
+    }
+    const std::size_t joint = head ? moved - 1 : before.size() - moved - 1;  // the joint between M(joint+1) and M(joint+2)
+    const std::vector<Cell> corners = detail::shared_corners(before[joint], before[joint + 1]);
+    if (std::find(corners.begin(), corners.end(), hinge) == corners.end()) {
+      throw std::invalid_argument(where + "the hinge (" + std::to_string(hinge.x) + ", " + std::to_string(hinge.y) +
+                                  ") is not a corner shared by modules M" + std::to_string(joint + 1) + " and M" +
+                                  std::to_string(joint + 2) + ", the joint the moving modules turn at");
+    }
     // Where every module ends up, relative to the old anchor.
     std::vector<Cell> landed(before.size());
     for (std::size_t m = 0; m < before.size(); ++m) {
@@ -269,7 +331,14 @@ class ShapeSet {
     }
     std::vector<Cell> cells;
     for (std::size_t m : moving) cells.push_back(before[m]);
-    std::vector<Cell> ws = workspace ? std::move(*workspace) : swept_cells(cells, hinge, quarter_turns);
+    std::vector<Cell> swept = swept_cells(cells, hinge, quarter_turns);
+    for (std::size_t m = 0; m < before.size(); ++m) {
+      if (!moves[m] && std::find(swept.begin(), swept.end(), before[m]) != swept.end()) {
+        throw std::invalid_argument(where + "the moving modules would pass through module M" + std::to_string(m + 1) +
+                                    " (turn the other way, or about another hinge)");
+      }
+    }
+    std::vector<Cell> ws = workspace ? std::move(*workspace) : std::move(swept);
     for (std::size_t m : moving) {
       for (const Cell c : {before[m], landed[m]}) {
         if (std::find(ws.begin(), ws.end(), c) == ws.end()) {
@@ -279,10 +348,11 @@ class ShapeSet {
         }
       }
     }
-    for (std::size_t i = 0; i < ws.size(); ++i) {
-      for (std::size_t j = i + 1; j < ws.size(); ++j) {
-        if (ws[i] == ws[j]) throw std::invalid_argument(where + "the workspace lists a cell twice");
-      }
+    std::vector<Cell> sorted = ws;
+    const auto by_row = [](Cell a, Cell b) { return a.y != b.y ? a.y < b.y : a.x < b.x; };
+    std::sort(sorted.begin(), sorted.end(), by_row);
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+      throw std::invalid_argument(where + "the workspace lists a cell twice");
     }
     transitions_.push_back(Transition{*f, *t, std::move(moving), hinge, quarter_turns, shift, std::move(ws)});
     outgoing_[*f].push_back(transitions_.size() - 1);

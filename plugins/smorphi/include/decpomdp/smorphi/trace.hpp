@@ -25,6 +25,7 @@
 
 #include "decpomdp/smorphi/evaluate.hpp"
 #include "decpomdp/smorphi/grid.hpp"
+#include "decpomdp/smorphi/shape_file.hpp"
 
 namespace decpomdp::smorphi {
 
@@ -65,6 +66,9 @@ struct Trace {
   int max_steps = 0;               ///< t_s
   std::size_t coverable = 0;       ///< coverable cells
   std::vector<Cell> narrow;        ///< narrow cells
+  /// The robots' shapes and transitions: the header's `shapes` (a shape file's contents),
+  /// written only where they are not the paper's O/I set, so the spec's traces stay as they are.
+  ShapeSet shapes = ShapeSet::smorphi();
   TraceFrame reset;                ///< the reset line
   std::vector<TraceFrame> steps;   ///< the step lines
   int end_steps = 0;               ///< the end line's step count
@@ -79,12 +83,6 @@ namespace detail {
 // Keys keep their insertion order, which is the order of the spec's examples.
 using trace_json = nlohmann::ordered_json;
 
-inline trace_json cells_json(const std::vector<Cell>& cells) {
-  trace_json out = trace_json::array();
-  for (const Cell& c : cells) out.push_back(trace_json::array({c.x, c.y}));
-  return out;
-}
-
 inline trace_json header_json(const Trace& trace) {
   trace_json header = trace_json::object();
   header["type"] = "header";
@@ -97,6 +95,7 @@ inline trace_json header_json(const Trace& trace) {
   header["max_steps"] = trace.max_steps;
   header["coverable"] = trace.coverable;
   header["narrow"] = cells_json(trace.narrow);
+  if (!(trace.shapes == ShapeSet::smorphi())) header["shapes"] = shape_set_json(trace.shapes);
   return header;
 }
 
@@ -171,6 +170,7 @@ class TraceWriter final : public EpisodeObserver {
     header_.seed = seed;
     header_.max_steps = world.max_steps;
     header_.coverable = map.coverable_count();
+    header_.shapes = map.shapes();
     for (std::int32_t c : map.narrow_cells()) header_.narrow.push_back(cell_of(map, c));
     detail::write_line(*out_, detail::header_json(header_));
     detail::write_line(*out_, detail::frame_json(frame_of(world), false));
@@ -399,6 +399,13 @@ inline Trace parse_trace(std::istream& in, const std::string& source) {
       trace.coverable = p.whole<std::size_t>(j, "coverable", 0,
                                              static_cast<std::uint64_t>(trace.width) * static_cast<std::uint64_t>(trace.height));
       trace.narrow = p.cells(j, "narrow");
+      if (j.contains("shapes")) {
+        try {
+          trace.shapes = shape_set_from_json(j["shapes"], "'shapes'");
+        } catch (const ShapeFileError& e) {
+          p.fail(e.what());
+        }
+      }
       expect = Expect::reset;
     } else if (expect == Expect::reset) {
       if (kind != "reset") p.fail("the second line must be the reset line, found '" + kind + "'");
