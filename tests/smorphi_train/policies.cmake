@@ -31,6 +31,13 @@ foreach(_i RANGE ${_last})
   elseif(NOT _recipe STREQUAL "paper" OR _command MATCHES "--next-step|--share-shapes")
     message(FATAL_ERROR "${_file}: recipe ${_recipe} with command ${_command}")
   endif()
+  # The shape set: the paper's (no --shapes) or a shipped file of plugins/smorphi/shapes.
+  string(JSON _shapes GET "${_manifest}" policies ${_i} shapes)
+  if(_shapes STREQUAL "smorphi" AND _command MATCHES "--shapes")
+    message(FATAL_ERROR "${_file}: the paper's shapes with a command that names others: ${_command}")
+  elseif(NOT _shapes STREQUAL "smorphi" AND NOT _command MATCHES "--shapes plugins/smorphi/shapes/${_shapes}.json")
+    message(FATAL_ERROR "${_file}: shapes ${_shapes}, but the command does not train with them: ${_command}")
+  endif()
   # No world flag: the file says what it needs. The first validation map, three episodes:
   # a best-recipe team covers it, a paper-recipe team covers far more than random actions.
   run(eval --map ${MAPS}/validation/${_size}_1.map --policy ${POLICIES}/${_file} --sample --episodes 3 --seed 2024 --json)
