@@ -4,9 +4,9 @@
 # robots, at 13x13 (2 robots) and 20x20 (5 robots), on the validation maps of the size and on
 # 20 freshly generated maps (seeds 1001 to 1020), 20 episodes per map, evaluation seed 2024:
 #   - the greedy planner (the whole map known) for each team;
-#   - a trained team of each robot with the paper recipe (the paper's observation, knowledge
-#     mask, a generated map per episode; DAgger from the greedy planner, 12 rounds of 64
-#     episodes, GRU student, seed 1), sampled actions.
+#   - a trained team of each robot, and of the fixed robots, with the paper recipe (the
+#     paper's observation, knowledge mask, a generated map per episode; DAgger from the
+#     greedy planner, 12 rounds of 64 episodes, GRU student, seed 1), sampled actions.
 # Each row: success (% of episodes at full coverage), coverage (%), mean steps and mean
 # accepted reconfigurations per episode (all robots).
 #
@@ -48,10 +48,11 @@ for size in "${sizes[@]}"; do
     20) agents=5 fixed=O,I,O,I,O ;;
     *) echo "shapes: no team for size $size" >&2; exit 1 ;;
   esac
-  for shapes in paper tetrominoes; do
-    run=$runs/$shapes$size
+  for team in paper tetrominoes fixed; do
+    run=$runs/$team$size
     flags=()
-    if [ "$shapes" = tetrominoes ]; then flags=(--shapes "$tetrominoes"); fi
+    if [ "$team" = tetrominoes ]; then flags=(--shapes "$tetrominoes"); fi
+    if [ "$team" = fixed ]; then flags=(--fixed-shapes "$fixed"); fi
     [ -f "$run/summary.json" ] ||
       "$smorphi" train --size "$size" --agents "$agents" --generated --mask "${flags[@]}" --algo mappo --steps 0 \
         --seed 1 --threads "$threads" --imitate 12 --imitate-episodes 64 --set recurrent=64 --out "$run" --overwrite \
@@ -63,5 +64,6 @@ for size in "${sizes[@]}"; do
     row "$size" "$set" "greedy planner, tetrominoes" --agents "$agents" --planner greedy --shapes "$tetrominoes"
     row "$size" "$set" "DAgger GRU, O/I" --policy "$runs/paper$size/policy.ckpt" --sample
     row "$size" "$set" "DAgger GRU, tetrominoes" --policy "$runs/tetrominoes$size/policy.ckpt" --sample
+    row "$size" "$set" "DAgger GRU, fixed $fixed" --policy "$runs/fixed$size/policy.ckpt" --sample
   done
 done
