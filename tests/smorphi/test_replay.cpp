@@ -368,9 +368,10 @@ TEST_CASE("A trace's numbers, cells and end line are checked against its header"
   const std::string header = std::string("{\"type\":\"header\",\"format\":\"") + sm::trace_format +
                              "\",\"width\":3,\"height\":2,\"rows\":[\"...\",\"..@\"],\"agents\":1,\"seed\":7,"
                              "\"max_steps\":10,\"coverable\":5,\"narrow\":[]}";
-  const std::string reset = R"({"type":"reset","robots":[{"shape":"O","cells":[[0,0]]}],"dynamic":[],"covered":1,"coverage":20})";
+  const std::string reset =
+      R"({"type":"reset","robots":[{"shape":"O","cells":[[0,0],[1,0],[1,1],[0,1]]}],"dynamic":[],"covered":1,"coverage":20})";
   const std::string step =
-      R"({"type":"step","t":1,"actions":[2],"legal":[true],"rewards":[1.5],"robots":[{"shape":"O","cells":[[1,0]]}],"dynamic":[[0,1]],"covered":2,"coverage":40})";
+      R"({"type":"step","t":1,"actions":[2],"legal":[true],"rewards":[1.5],"robots":[{"shape":"O","cells":[[1,0],[2,0],[2,1],[1,1]]}],"dynamic":[[0,1]],"covered":2,"coverage":40})";
   const std::string end = R"({"type":"end","steps":1,"coverage":40,"terminated":false,"truncated":true,"return":1.5})";
   const auto error_of = [&](const std::string& from, const std::string& to) {
     std::string text = header + "\n" + reset + "\n" + step + "\n" + end + "\n";
@@ -388,7 +389,9 @@ TEST_CASE("A trace's numbers, cells and end line are checked against its header"
   CHECK(error_of("\"coverable\":5", "\"coverable\":7") == "t.jsonl:1: 'coverable' must be a whole number from 0 to 6, found 7");
   CHECK(error_of("\"covered\":1", "\"covered\":-1") == "t.jsonl:2: 'covered' must be a whole number from 0 to 5, found -1");
   CHECK(error_of("\"coverage\":20", "\"coverage\":120") == "t.jsonl:2: 'coverage' must be a percentage from 0 to 100");
-  CHECK(error_of("[[0,0]]", "[[3,0]]") == "t.jsonl:2: cell [3,0] lies off the 3x2 map");
+  CHECK(error_of("[[0,0],[1,0],[1,1]", "[[3,0],[1,0],[1,1]") == "t.jsonl:2: cell [3,0] lies off the 3x2 map");
+  CHECK(error_of("\"shape\":\"O\"", "\"shape\":\"T\"") == "t.jsonl:2: a robot's shape 'T' is not one of the trace's shapes");
+  CHECK(error_of("[[0,0],[1,0],[1,1],[0,1]]", "[[0,0],[1,0]]") == "t.jsonl:2: a robot must list its 4 module cells");
   CHECK(error_of("[[0,1]]", "[[0,-1]]") == "t.jsonl:3: cell [0,-1] lies off the 3x2 map");
   CHECK(error_of("\"actions\":[2]", "\"actions\":[-2]").rfind("t.jsonl:3: an action must be a whole number", 0) == 0);
   CHECK(error_of("\"steps\":1", "\"steps\":2") == "t.jsonl:4: the end line says 2 steps, the trace has 1");

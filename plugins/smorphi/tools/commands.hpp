@@ -105,7 +105,8 @@ decpomdp::smorphi::WorldConfig world_config(const WorldFlags& flags);
 
 /// What a policy needs of the world, as the policy file and config.json record it: mask
 /// mode, window, next-step and shared-shapes options, robots, fixed shapes, the shape
-/// names and the whole shape set (`shape_set`, in the shape file format).
+/// names and, for a set other than the paper's, the whole set (`shape_set`, in the shape
+/// file format).
 nlohmann::json world_options_json(const WorldFlags& flags);
 
 /// A map to evaluate on and its name in reports.

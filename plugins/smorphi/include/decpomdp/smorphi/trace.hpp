@@ -294,7 +294,8 @@ class TraceParser {
     for (const auto& c : v) out.push_back(cell(c));
     return out;
   }
-  TraceFrame frame(const nlohmann::json& j, bool step, std::size_t agents, std::size_t coverable) const {
+  TraceFrame frame(const nlohmann::json& j, bool step, std::size_t agents, std::size_t coverable,
+                   const ShapeSet& shapes) const {
     TraceFrame f;
     if (step) {
       f.t = whole<int>(j, "t", 1, max_trace_steps);
@@ -321,8 +322,11 @@ class TraceParser {
       const auto& shape = field(r, "shape");
       if (!shape.is_string()) fail("a robot's 'shape' must be a string");
       robot.shape = shape.get<std::string>();
+      if (!shapes.find(robot.shape)) fail("a robot's shape '" + robot.shape + "' is not one of the trace's shapes");
       robot.cells = cells(r, "cells");
-      if (robot.cells.empty()) fail("a robot must list its cells");
+      if (robot.cells.size() != shapes.module_count()) {
+        fail("a robot must list its " + std::to_string(shapes.module_count()) + " module cells");
+      }
       f.robots.push_back(std::move(robot));
     }
     f.dynamic = cells(j, "dynamic");
@@ -409,10 +413,10 @@ inline Trace parse_trace(std::istream& in, const std::string& source) {
       expect = Expect::reset;
     } else if (expect == Expect::reset) {
       if (kind != "reset") p.fail("the second line must be the reset line, found '" + kind + "'");
-      trace.reset = p.frame(j, false, trace.agents, trace.coverable);
+      trace.reset = p.frame(j, false, trace.agents, trace.coverable, trace.shapes);
       expect = Expect::step_or_end;
     } else if (kind == "step") {
-      trace.steps.push_back(p.frame(j, true, trace.agents, trace.coverable));
+      trace.steps.push_back(p.frame(j, true, trace.agents, trace.coverable, trace.shapes));
       if (trace.steps.back().t != static_cast<int>(trace.steps.size())) {
         p.fail("step " + std::to_string(trace.steps.back().t) + " out of order (expected " +
                std::to_string(trace.steps.size()) + ")");
