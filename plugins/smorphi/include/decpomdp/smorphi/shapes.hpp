@@ -208,14 +208,19 @@ class ShapeSet {
   /// from M1 and M2, and the 14-cell workspace of the spec (section 2).
   /// @return The two-shape set.
   static ShapeSet smorphi() {
-    ShapeSet s;
-    s.add_shape({"O", {{0, 0}, {1, 0}, {1, 1}, {0, 1}}});
-    s.add_shape({"I", {{0, 0}, {1, 0}, {2, 0}, {3, 0}}});
-    const std::vector<Cell> workspace{{2, 0}, {3, 0}, {4, 0}, {0, 1}, {1, 1}, {2, 1}, {3, 1},
-                                      {4, 1}, {0, 2}, {1, 2}, {2, 2}, {3, 2}, {1, 3}, {2, 3}};
-    s.add_transition("O", "I", {2, 3}, {2, 1}, -2, workspace);
-    s.add_transition("I", "O", {2, 3}, {2, 1}, +2, workspace);
-    return s;
+    // Built once: add_transition sweeps the turn to check it (about half a millisecond), and
+    // the map generator and traces ask for this set often.
+    static const ShapeSet paper = [] {
+      ShapeSet s;
+      s.add_shape({"O", {{0, 0}, {1, 0}, {1, 1}, {0, 1}}});
+      s.add_shape({"I", {{0, 0}, {1, 0}, {2, 0}, {3, 0}}});
+      const std::vector<Cell> workspace{{2, 0}, {3, 0}, {4, 0}, {0, 1}, {1, 1}, {2, 1}, {3, 1},
+                                        {4, 1}, {0, 2}, {1, 2}, {2, 2}, {3, 2}, {1, 3}, {2, 3}};
+      s.add_transition("O", "I", {2, 3}, {2, 1}, -2, workspace);
+      s.add_transition("I", "O", {2, 3}, {2, 1}, +2, workspace);
+      return s;
+    }();
+    return paper;
   }
 
   /// @brief Adds a shape.
