@@ -138,15 +138,15 @@ TEST_CASE("The tetromino set: the seven one-sided tetrominoes, reachable from on
   }
   for (std::size_t from = 0; from < s.size(); ++from) {
     std::vector<bool> reached(s.size(), false);
-    std::vector<std::size_t> todo{from};
+    std::vector<std::size_t> frontier{from};
     reached[from] = true;
-    while (!todo.empty()) {
-      const std::size_t at = todo.back();
-      todo.pop_back();
+    while (!frontier.empty()) {
+      const std::size_t at = frontier.back();
+      frontier.pop_back();
       for (const std::size_t t : s.transitions_from(at)) {
         if (!reached[s.transitions()[t].to]) {
           reached[s.transitions()[t].to] = true;
-          todo.push_back(s.transitions()[t].to);
+          frontier.push_back(s.transitions()[t].to);
         }
       }
     }

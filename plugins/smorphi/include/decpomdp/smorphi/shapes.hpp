@@ -107,15 +107,15 @@ inline std::vector<Cell> shared_corners(Cell a, Cell b) {
 // Whether the cells form one piece through shared sides.
 inline bool edge_connected(const std::vector<Cell>& cells) {
   std::vector<bool> reached(cells.size(), false);
-  std::vector<std::size_t> todo{0};
+  std::vector<std::size_t> frontier{0};
   reached[0] = true;
-  while (!todo.empty()) {
-    const Cell c = cells[todo.back()];
-    todo.pop_back();
+  while (!frontier.empty()) {
+    const Cell c = cells[frontier.back()];
+    frontier.pop_back();
     for (std::size_t i = 0; i < cells.size(); ++i) {
       if (!reached[i] && std::abs(cells[i].x - c.x) + std::abs(cells[i].y - c.y) == 1) {
         reached[i] = true;
-        todo.push_back(i);
+        frontier.push_back(i);
       }
     }
   }
