@@ -63,6 +63,20 @@ decpomdp_add_program_test(example:dpomdp:train_history_h3
 decpomdp_add_program_test(example:dpomdp:train_json
   COMMAND ${_dpomdp} train ${_tiger} --horizon 2 --steps 5000 --json --out ${CMAKE_CURRENT_BINARY_DIR}/train_run
   EXPECT "\"gap\": .*\"optimum\": -4.0.*\"policies\": \\[.*\"timesteps\": [0-9]+.*\"value\": ")
+# The two-step game of the QMIX paper: the optimum 8 (both agents B, then B in state 2B).
+decpomdp_add_program_test(example:dpomdp:solve_two_step
+  COMMAND ${_dpomdp} solve ${PROJECT_SOURCE_DIR}/tests/model/data/two_step.dpomdp --horizon 2
+  EXPECT "value: 8.000000\noptimal: yes\n.*policy of agent 0:\nB\n  in-2A -> [AB]\n  in-2B -> B\n")
+
+# Comparing algorithms over seeds: one row per algorithm with intervals, the optimum as a
+# row of its own, and the files of the comparison.
+decpomdp_add_program_test(example:dpomdp:compare
+  COMMAND ${_dpomdp} compare ${_tiger} --horizon 2 --algos mappo,ippo --seeds 2 --steps 20000
+    --out ${CMAKE_CURRENT_BINARY_DIR}/compare_run
+  EXPECT "\\| mappo \\| 2 \\| -[0-9.]+ \\[-[0-9.]+, -[0-9.]+\\] \\|[^\n]*\n\\| ippo \\| 2 \\|[^\n]*\n\\| optimum \\| 2 \\| -4.00 \\[-4.00, -4.00\\] \\| -4.00 \\[-4.00, -4.00\\] \\| 100.00 [^\n]*\noptimum: -4.000000\nfiles: [^\n]*compare.json, [^\n]*marl_eval.json, [^\n]*curves.svg, [^\n]*table.md\n")
+decpomdp_add_program_test(example:dpomdp:error_compare_algo EXPECT_FAILURE
+  COMMAND ${_dpomdp} compare ${_tiger} --horizon 2 --algos mappo,qmix --out ${CMAKE_CURRENT_BINARY_DIR}/compare_bad
+  EXPECT "^dpomdp: [^\n]*qmix[^\n]*\n$")
 decpomdp_add_program_test(example:dpomdp:error_train_set EXPECT_FAILURE
   COMMAND ${_dpomdp} train ${_tiger} --horizon 2 --set learning_rate=1
   EXPECT "^dpomdp: --set learning_rate=1: unknown field 'learning_rate'\n$")

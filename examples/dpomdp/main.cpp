@@ -10,6 +10,8 @@
 //   dpomdp train FILE --horizon H [--algo mappo|ippo] [--memory last|history] [--steps N] [--seed S] [--threads T]
 //                [--preset NAME] [--set FIELD=VALUE]... [--discount G] [--out DIR]
 //                [--no-optimum] [--json]
+//   dpomdp compare FILE --horizon H [--algos mappo,ippo] [--seeds K] --out DIR [the flags of train but
+//                --algo, --seed, --out, --no-optimum, --json]
 //
 // Values print with six decimals. The discount is the file's unless --discount is given
 // (the literature reports undiscounted values: --discount 1). Errors print one line,
@@ -291,35 +293,52 @@ int main(int argc, char** argv) {
       eval_cmd->add_option("--discount", eval_discount, "Discount instead of the file's")->check(CLI::Range(0.0, 1.0));
   eval_cmd->add_flag("--json", eval_json, "Print JSON");
 
+  // The flags of one training run, shared by `train` and `compare`; returns --discount.
+  const auto add_run_flags = [&](CLI::App* cmd, dpomdp_train::TrainArgs& args, double& discount) {
+    cmd->add_option("file", args.file, "The .dpomdp file")->required();
+    cmd->add_option("--horizon,-H", args.horizon, "Decision steps of an episode")->required()->check(at_least_one);
+    cmd->add_option("--memory", args.memory,
+                    "What an agent observes: last (its last observation and the step) or history (its whole observation history)")
+        ->check(CLI::IsMember({"last", "history"}))
+        ->capture_default_str();
+    cmd->add_option("--steps", args.steps, "Training budget in joint steps")
+        ->capture_default_str()
+        ->check(decpomdp_tools::whole_number(false));
+    cmd->add_option("--threads", args.threads, "Worker threads (results do not depend on them)")
+        ->capture_default_str()
+        ->check(decpomdp_tools::whole_number(true));
+    cmd->add_option("--preset", args.preset, "Hyperparameter preset: default or paper_table2")->capture_default_str();
+    cmd->add_option("--set", args.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
+    return cmd->add_option("--discount", discount, "Discount instead of the file's (also PPO's gamma)")
+        ->check(CLI::Range(0.0, 1.0));
+  };
+
   dpomdp_train::TrainArgs train_args;
   double train_discount = 1.0;
   CLI::App* train_cmd =
       app.add_subcommand("train", "Train MAPPO or IPPO on the sampled problem; print the greedy policy's exact value and the optimum");
-  train_cmd->add_option("file", train_args.file, "The .dpomdp file")->required();
-  train_cmd->add_option("--horizon,-H", train_args.horizon, "Decision steps of an episode")->required()->check(at_least_one);
+  CLI::Option* train_discount_opt = add_run_flags(train_cmd, train_args, train_discount);
   train_cmd->add_option("--algo", train_args.algo, "mappo or ippo")
       ->check(CLI::IsMember({"mappo", "ippo"}))
       ->capture_default_str();
-  train_cmd->add_option("--memory", train_args.memory,
-                        "What an agent observes: last (its last observation and the step) or history (its whole observation history)")
-      ->check(CLI::IsMember({"last", "history"}))
-      ->capture_default_str();
-  train_cmd->add_option("--steps", train_args.steps, "Training budget in joint steps")
-      ->capture_default_str()
-      ->check(decpomdp_tools::whole_number(false));
   train_cmd->add_option("--seed", train_args.seed, "Run seed")->capture_default_str()->check(decpomdp_tools::whole_number(false));
-  train_cmd->add_option("--threads", train_args.threads, "Worker threads (results do not depend on them)")
-      ->capture_default_str()
-      ->check(decpomdp_tools::whole_number(true));
-  train_cmd->add_option("--preset", train_args.preset, "Hyperparameter preset: default or paper_table2")
-      ->capture_default_str();
-  train_cmd->add_option("--set", train_args.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
-  CLI::Option* train_discount_opt =
-      train_cmd->add_option("--discount", train_discount, "Discount instead of the file's (also PPO's gamma)")
-          ->check(CLI::Range(0.0, 1.0));
   train_cmd->add_option("--out", train_args.out, "Run folder for config.json, progress.csv, policy.ckpt (default: none)");
   train_cmd->add_flag("--no-optimum", train_args.skip_optimum, "Do not compute the exact optimum");
   train_cmd->add_flag("--json", train_args.json, "Print JSON (keys value, optimum, gap, policies, ...)");
+
+  dpomdp_train::CompareArgs compare_args;
+  double compare_discount = 1.0;
+  CLI::App* compare_cmd = app.add_subcommand(
+      "compare", "Train algorithms with seeds 1..K; table of the greedy policies' exact values with intervals, and the optimum");
+  CLI::Option* compare_discount_opt = add_run_flags(compare_cmd, compare_args.train, compare_discount);
+  compare_cmd->add_option("--algos", compare_args.algos, "Comma-separated algorithms (mappo, ippo)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"mappo", "ippo"}))
+      ->default_val(std::vector<std::string>{"mappo", "ippo"});
+  compare_cmd->add_option("--seeds", compare_args.seeds, "Training seeds per algorithm (1..K)")
+      ->capture_default_str()
+      ->check(decpomdp_tools::whole_number(true));
+  compare_cmd->add_option("--out", compare_args.out, "Comparison folder (runs in OUT/<algo>/seed-<s>)")->required();
 
   try {
     app.parse(argc, argv);
@@ -344,6 +363,11 @@ int main(int argc, char** argv) {
       if (*train_discount_opt) train_args.discount = train_discount;
       train_args.format = six_decimals;
       return dpomdp_train::train(train_args);
+    }
+    if (*compare_cmd) {
+      if (*compare_discount_opt) compare_args.train.discount = compare_discount;
+      compare_args.train.format = six_decimals;
+      return dpomdp_train::compare(compare_args);
     }
     std::optional<double> discount;
     if (*eval_discount_opt) discount = eval_discount;

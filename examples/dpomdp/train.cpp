@@ -13,6 +13,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <optional>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -25,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include <decpomdp/mappo.hpp>
+#include <decpomdp/train/compare.hpp>
 #include <decpomdp/model.hpp>
 
 #include "processes.hpp"
@@ -138,21 +142,27 @@ dm::JointPolicy extract(const decpomdp::train::Policy& policy, const Env& env) {
   return joint;
 }
 
-}  // namespace
+// A trained run: its summary and the greedy joint policy read back from the actors.
+struct Trained {
+  std::shared_ptr<const dm::DecPomdp> model;
+  double discount = 1.0;
+  decpomdp::train::Summary summary;
+  dm::JointPolicy learned;
+};
 
-int train(const TrainArgs& a) {
-  const auto six = [&](double v) { return a.format(v); };
-  auto model = std::make_shared<const dm::DecPomdp>(dm::load_dpomdp(a.file));
-  const double discount = a.discount.value_or(model->discount());
-  if (!(discount >= 0.0 && discount <= 1.0)) throw std::invalid_argument("--discount must be in [0, 1]");
+Trained train_policy(const TrainArgs& a) {
+  Trained t;
+  t.model = std::make_shared<const dm::DecPomdp>(dm::load_dpomdp(a.file));
+  t.discount = a.discount.value_or(t.model->discount());
+  if (!(t.discount >= 0.0 && t.discount <= 1.0)) throw std::invalid_argument("--discount must be in [0, 1]");
   dm::DecPomdpEnvOptions env_options;
   env_options.horizon = a.horizon;
   env_options.at_horizon = dm::HorizonEnd::terminate;  // the horizon is part of the problem
   env_options.observe_time_step = a.memory == "last";
-  const dm::DecPomdpEnv env(model, env_options);
+  const dm::DecPomdpEnv env(t.model, env_options);
 
   decpomdp::ppo::Config config = decpomdp::ppo::preset(a.preset);
-  config.gamma = discount;
+  config.gamma = t.discount;
   for (const std::string& item : a.set) {
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos) throw std::invalid_argument("--set " + item + ": expected FIELD=VALUE");
@@ -170,20 +180,30 @@ int train(const TrainArgs& a) {
   options.progress = decpomdp::train::ProgressMode::none;
   options.eval_interval = 0;
 
-  const auto start = std::chrono::steady_clock::now();
-  decpomdp::train::Summary summary;
-  dm::JointPolicy learned;
   const auto run = [&]<class E>(const E& e) {
     decpomdp::with_algorithm(a.algo, [&]<class A>(std::type_identity<A>) {
       decpomdp::train::Trainer<E, A> trainer(std::vector<E>(config.num_envs, e), {}, config, options);
       trainer.spread_over(program::Processes::group());
-      summary = trainer.run(decpomdp::Budget{a.steps});
-      learned = extract(trainer.policy(), e);
+      t.summary = trainer.run(decpomdp::Budget{a.steps});
+      t.learned = extract(trainer.policy(), e);
     });
   };
   if (a.memory == "history") run(HistoryEnv(env));
   else if (a.memory == "last") run(env);
   else throw std::invalid_argument("--memory must be last or history, got " + a.memory);
+  return t;
+}
+
+}  // namespace
+
+int train(const TrainArgs& a) {
+  const auto six = [&](double v) { return a.format(v); };
+  const auto start = std::chrono::steady_clock::now();
+  const Trained trained = train_policy(a);
+  const decpomdp::train::Summary& summary = trained.summary;
+  const dm::JointPolicy& learned = trained.learned;
+  const dm::DecPomdp* model = trained.model.get();
+  const double discount = trained.discount;
   if (summary.status == "interrupted") {
     std::cerr << "dpomdp: training interrupted after " << summary.timesteps << " timesteps; nothing evaluated\n";
     return 130;
@@ -232,6 +252,84 @@ int train(const TrainArgs& a) {
     std::cout << "policy of agent " << model->agent_label(i) << ":\n"
               << dm::format_policy(*model, learned[i], i, a.horizon);
   }
+  return 0;
+}
+
+int compare(const CompareArgs& c) {
+  if (c.out.empty()) throw std::invalid_argument("--out is required");
+  if (c.seeds == 0) throw std::invalid_argument("--seeds must be at least 1");
+  if (c.algos.empty()) throw std::invalid_argument("--algos: no algorithm given");
+  namespace fs = std::filesystem;
+  decpomdp::train::Comparison comparison;
+  comparison.environment = "dpomdp";
+  comparison.metrics = {{"value", "value"}, {"optimal", "optimal %"}};
+  comparison.tasks = {fs::path(c.train.file).stem().string() + "-h" + std::to_string(c.train.horizon)};
+  std::optional<dm::Solution> best;
+  const auto add_run = [&](decpomdp::train::ComparisonRow& row, double value) {
+    const bool optimal = best && std::abs(best->value - value) <= 1e-6 * std::max(1.0, std::abs(best->value));
+    row.episodes.push_back({{{value}, {optimal ? 100.0 : 0.0}}});
+  };
+  std::vector<decpomdp::train::Curve> returns;
+  for (const std::string& algo : c.algos) {
+    decpomdp::train::ComparisonRow& row = comparison.rows.emplace_back();
+    row.name = algo;
+    row.learned = true;
+    std::vector<fs::path> dirs;
+    for (std::uint64_t seed = 1; seed <= c.seeds; ++seed) {
+      TrainArgs a = c.train;
+      a.algo = algo;
+      a.seed = seed;
+      a.out = (fs::path(c.out) / algo / ("seed-" + std::to_string(seed))).string();
+      const Trained t = train_policy(a);
+      if (t.summary.status == "interrupted") {
+        std::cerr << "dpomdp: training interrupted; nothing compared\n";
+        return 130;
+      }
+      if (!best) {
+        dm::ExactOptions exact;
+        exact.discount = t.discount;
+        best = dm::solve_exact(*t.model, a.horizon, exact);
+      }
+      const double value = dm::evaluate(*t.model, t.learned, a.horizon, t.discount);
+      add_run(row, value);
+      row.timesteps.push_back(t.summary.timesteps);
+      dirs.emplace_back(a.out);
+      if (program::Processes::group().rank() == 0) {
+        std::cerr << "compare: " << algo << " seed " << seed << ": value " << c.train.format(value) << "\n";
+      }
+    }
+    returns.push_back(decpomdp::train::seed_band(algo, dirs, "mean_return", 10));
+  }
+  if (program::Processes::group().rank() != 0) return 0;  // rank 0 writes
+  decpomdp::train::ComparisonRow& optimum = comparison.rows.emplace_back();
+  optimum.name = best->optimal ? "optimum" : "best found";
+  for (std::uint64_t seed = 1; seed <= c.seeds; ++seed) add_run(optimum, best->value);
+
+  const fs::path out = c.out;
+  nlohmann::ordered_json summary;
+  summary["problem"] = c.train.file;
+  summary["horizon"] = c.train.horizon;
+  summary["memory"] = c.train.memory;
+  summary["steps"] = c.train.steps;
+  summary["optimum"] = best->value;
+  summary["optimum_proven"] = best->optimal;
+  summary["confidence"] = comparison.confidence;
+  summary["rows"] = decpomdp::train::comparison_rows_json(comparison);
+  for (std::size_t r = 0; r < c.algos.size(); ++r) {
+    nlohmann::json values = nlohmann::json::array();
+    for (const auto& run : comparison.rows[r].episodes) values.push_back(run[0][0][0]);
+    summary["rows"][r]["values_by_seed"] = values;
+  }
+  const std::string table = decpomdp::train::comparison_table(comparison);
+  fs::create_directories(out);
+  decpomdp::io::write_text_atomically(out / "compare.json", summary.dump(2) + "\n");
+  decpomdp::io::write_text_atomically(out / "marl_eval.json", decpomdp::train::marl_eval_json(comparison).dump() + "\n");
+  decpomdp::io::write_text_atomically(out / "table.md", table);
+  decpomdp::train::write_charts_svg(out / "curves.svg", {{"training return (10-iteration mean)", "timesteps", returns},
+                                                         decpomdp::train::profile_chart(comparison, 0)});
+  std::cout << table << "optimum: " << c.train.format(best->value) << (best->optimal ? "" : " (not proven optimal)")
+            << "\nfiles: " << (out / "compare.json").string() << ", " << (out / "marl_eval.json").string() << ", "
+            << (out / "curves.svg").string() << ", " << (out / "table.md").string() << "\n";
   return 0;
 }
 

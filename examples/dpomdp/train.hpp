@@ -1,5 +1,6 @@
 // `dpomdp train`: MAPPO or IPPO on a .dpomdp problem sampled as an Environment, then the
-// greedy policy read back as policy trees and evaluated exactly, next to the exact optimum.
+// greedy policy read back as policy trees and evaluated exactly, next to the exact optimum;
+// `dpomdp compare`: the same for several algorithms and seeds, with intervals.
 #pragma once
 
 #include <cstdint>
@@ -29,5 +30,19 @@ struct TrainArgs {
 
 // Trains, prints the report; returns the exit status. Throws on bad input.
 int train(const TrainArgs& args);
+
+// The command line of `dpomdp compare`: every algorithm with seeds 1..seeds, each run as
+// `train` would do it (into OUT/<algo>/seed-<s>), scored by the exact value of its greedy
+// policy, beside the exact optimum.
+struct CompareArgs {
+  TrainArgs train;                 // the settings every run shares (algo, seed, out per run)
+  std::vector<std::string> algos;  // mappo, ippo
+  std::uint64_t seeds = 5;         // training seeds per algorithm
+  std::string out;                 // comparison folder
+};
+
+// Trains and compares; writes OUT/compare.json, marl_eval.json, table.md, curves.svg and
+// prints the table; returns the exit status. Throws on bad input.
+int compare(const CompareArgs& args);
 
 }  // namespace dpomdp_train

@@ -1,6 +1,7 @@
 /// @file concepts.hpp
-/// @brief The five extension points of the library: Agent, ObservationModel, RewardSpec,
-/// Environment and Algorithm, each built from small named concepts.
+/// @brief Four of the five extension points of the library: Agent, ObservationModel,
+/// RewardSpec and Environment, each built from small named concepts (the fifth, Algorithm,
+/// is in algorithm.hpp).
 ///
 /// Each concept's documentation lists what a model must provide (its minimal complete
 /// definition). For a readable error when a type falls short, call the matching
@@ -11,7 +12,6 @@
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
 #include <span>
 #include <type_traits>
 #include <utility>
@@ -255,31 +255,6 @@ template <Environment E>
   }
 }
 
-// ---------------------------------------------------------------------------- Algorithm
-
-/// @brief A learning algorithm: it trains on an environment within a budget, then acts.
-///
-/// Minimal complete definition:
-/// - `typename A::callbacks_type`: what it reports while training;
-/// - `void train(E& env, Budget, callbacks_type&)`;
-/// - `void act(std::span<const float> observations, std::span<int> actions, Rng& rng,
-///   bool greedy) const`: the joint action for a joint observation (agent-major, as in
-///   Environment); each agent's action depends on its own observation only;
-/// - `void save(const std::filesystem::path&) const` and `void load(const std::filesystem::path&)`.
-/// @tparam A Candidate algorithm type.
-/// @tparam E Environment type it trains on.
-template <class A, class E>
-concept Algorithm =
-    Environment<E> && requires { typename A::callbacks_type; } &&
-    requires(A& a, const A& ca, E& env, Budget budget, typename A::callbacks_type& callbacks,
-             std::span<const float> observations, std::span<int> actions, Rng& rng, bool greedy,
-             const std::filesystem::path& path) {
-      a.train(env, budget, callbacks);
-      ca.act(observations, actions, rng, greedy);
-      ca.save(path);
-      a.load(path);
-    };
-
 // ---------------------------------------------------------------------------- Diagnostics
 
 /// @brief Fails to compile, naming the first missing part, when @p A is not an Agent.
@@ -349,25 +324,6 @@ consteval bool explain_environment() {
     static_assert(HasGlobalState<E>, "not an Environment: missing `void state(std::span<float> out) const`");
   }
   return Environment<E>;
-}
-
-/// @brief Fails to compile with a readable message when @p A is not an Algorithm on @p E.
-/// @tparam A Candidate algorithm type.
-/// @tparam E Environment type.
-/// @return true when A models Algorithm<E>.
-template <class A, class E>
-consteval bool explain_algorithm() {
-  if constexpr (!explain_environment<E>()) {
-    return false;
-  } else if constexpr (!requires { typename A::callbacks_type; }) {
-    static_assert(requires { typename A::callbacks_type; },
-                  "not an Algorithm: missing `using callbacks_type = ...;`");
-  } else {
-    static_assert(Algorithm<A, E>,
-                  "not an Algorithm: needs `train(env, Budget, callbacks_type&)`, "
-                  "`act(observations, actions, Rng&, bool greedy) const`, `save(path) const`, `load(path)`");
-  }
-  return Algorithm<A, E>;
 }
 
 }  // namespace decpomdp

@@ -12,5 +12,5 @@ decpomdp_add_compile_fail_test(fail_observation_model_const SOURCE fail_observat
   EXPECT "not an ObservationModel: missing `void observe")
 decpomdp_add_compile_fail_test(fail_reward_spec_signature SOURCE fail_reward_spec.cpp
   EXPECT "not a RewardSpec")
-decpomdp_add_compile_fail_test(fail_algorithm_without_callbacks SOURCE fail_algorithm.cpp
-  EXPECT "not an Algorithm: missing `using callbacks_type")
+decpomdp_add_compile_fail_test(fail_algorithm_without_update_type SOURCE fail_algorithm.cpp
+  EXPECT "not an Algorithm: missing `using update_type")

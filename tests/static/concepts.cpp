@@ -2,6 +2,7 @@
 // near misses.
 #include <decpomdp/compose.hpp>
 #include <decpomdp/concepts.hpp>
+#include <decpomdp/mappo.hpp>
 #include <decpomdp/reward.hpp>
 
 #include "models.hpp"
@@ -47,6 +48,10 @@ static_assert(decpomdp::ReportsMetrics<ring::RingEnv>);
 // Algorithm
 static_assert(decpomdp::Algorithm<GoodAlgorithm, GoodEnv>);
 static_assert(decpomdp::explain_algorithm<GoodAlgorithm, GoodEnv>());
-static_assert(!decpomdp::Algorithm<AlgorithmWithoutCallbacks, GoodEnv>);
-static_assert(!decpomdp::Algorithm<AlgorithmMutableAct, GoodEnv>);
+static_assert(!decpomdp::Algorithm<AlgorithmWithoutUpdateType, GoodEnv>);
+static_assert(!decpomdp::Algorithm<AlgorithmWithOtherReport, GoodEnv>);
 static_assert(!decpomdp::Algorithm<GoodAlgorithm, EnvWithoutState>);
+static_assert(decpomdp::Algorithm<decpomdp::MAPPO, ring::RingEnv>);
+static_assert(decpomdp::Algorithm<decpomdp::IPPO, ring::RingEnv>);
+static_assert(decpomdp::SpreadsOver<decpomdp::MAPPO> && decpomdp::StartsFromActors<decpomdp::MAPPO>);
+static_assert(!decpomdp::SpreadsOver<GoodAlgorithm> && !decpomdp::StartsFromActors<GoodAlgorithm>);

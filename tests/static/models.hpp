@@ -1,13 +1,17 @@
 // Small types that model (or nearly model) the concepts, shared by the compile-only checks.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
+#include <functional>
+#include <optional>
 #include <span>
 #include <string_view>
 
+#include <decpomdp/algorithm.hpp>
 #include <decpomdp/concepts.hpp>
+#include <decpomdp/ppo/stats.hpp>
 #include <decpomdp/reward.hpp>
 
 namespace models {
@@ -97,28 +101,54 @@ struct RewardWrongOrder {
   double operator()(std::size_t, const T&) const { return 1.0; }
 };
 
+// Algorithm: every part present (the hyperparameters are reflected after the namespace).
+struct GoodConfig {
+  std::size_t num_envs = 1;
+  static constexpr std::array<decpomdp::reflect::Help, 1> help{{{"num_envs", "environments stepped together"}}};
+};
+
+struct GoodUpdate {
+  double loss = 0.0;
+  static constexpr std::array<decpomdp::reflect::Help, 1> help{{{"loss", "the loss"}}};
+};
+
 struct GoodAlgorithm {
-  struct callbacks_type {};
-  void train(GoodEnv&, decpomdp::Budget, callbacks_type&) {}
-  void act(std::span<const float>, std::span<int>, decpomdp::Rng&, bool) const {}
-  void save(const std::filesystem::path&) const {}
-  void load(const std::filesystem::path&) {}
+  using config_type = GoodConfig;
+  using update_type = GoodUpdate;
+  static std::string_view name() { return "good"; }
+  GoodAlgorithm(decpomdp::ppo::Spaces, GoodConfig, std::uint64_t, std::size_t) {}
+  template <class Env>
+  std::optional<decpomdp::IterationReportOf<GoodUpdate>> iterate(decpomdp::VectorEnv<Env>&, decpomdp::ThreadPool&,
+                                                                 const std::function<bool()>&) {
+    return std::nullopt;
+  }
+  std::uint64_t iterations() const { return 0; }
+  std::uint64_t timesteps() const { return 0; }
+  std::uint64_t episodes() const { return 0; }
+  void write_state(decpomdp::nn::Archive&) const {}
+  void read_state(const decpomdp::nn::Archive&) {}
+  const decpomdp::ppo::Actors& actors() const;
 };
 
-struct AlgorithmWithoutCallbacks {
-  void train(GoodEnv&, decpomdp::Budget) {}
-  void act(std::span<const float>, std::span<int>, decpomdp::Rng&, bool) const {}
-  void save(const std::filesystem::path&) const {}
-  void load(const std::filesystem::path&) {}
+// The most common omission: the update statistics the progress log needs.
+struct AlgorithmWithoutUpdateType {
+  using config_type = GoodConfig;
+  static std::string_view name() { return "no-update"; }
+  AlgorithmWithoutUpdateType(decpomdp::ppo::Spaces, GoodConfig, std::uint64_t, std::size_t) {}
 };
 
-// act() is not const: acting must not change the policy.
-struct AlgorithmMutableAct {
-  struct callbacks_type {};
-  void train(GoodEnv&, decpomdp::Budget, callbacks_type&) {}
-  void act(std::span<const float>, std::span<int>, decpomdp::Rng&, bool) {}
-  void save(const std::filesystem::path&) const {}
-  void load(const std::filesystem::path&) {}
+// iterate() reports another update type than update_type (the progress log's columns).
+struct AlgorithmWithOtherReport : GoodAlgorithm {
+  using GoodAlgorithm::GoodAlgorithm;
+  template <class Env>
+  std::optional<decpomdp::IterationReportOf<decpomdp::ppo::UpdateStats>> iterate(decpomdp::VectorEnv<Env>&,
+                                                                                 decpomdp::ThreadPool&,
+                                                                                 const std::function<bool()>&) {
+    return std::nullopt;
+  }
 };
 
 }  // namespace models
+
+BOOST_HANA_ADAPT_STRUCT(models::GoodConfig, num_envs);
+BOOST_HANA_ADAPT_STRUCT(models::GoodUpdate, loss);

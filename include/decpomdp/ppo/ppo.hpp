@@ -67,8 +67,9 @@ namespace decpomdp::ppo {
 /// (parameter-shared or per-agent) actor and a critic whose input is @p Critic.
 ///
 /// `PPO<CentralisedCritic>` is MAPPO and `PPO<LocalCritic>` is IPPO (see mappo.hpp and
-/// ippo.hpp). It models decpomdp::Algorithm. The building blocks (iterate, write_state,
-/// read_state) are what train::Trainer uses for evaluation, logging and checkpoints.
+/// ippo.hpp). It models decpomdp::Algorithm (algorithm.hpp), which is what train::Trainer
+/// uses for rollouts, logging, checkpoints and deployment; train() and act() run it
+/// without a Trainer.
 ///
 /// @code
 /// auto env = ring::make_env(3);
@@ -82,6 +83,8 @@ template <CriticInput Critic>
 class PPO {
  public:
   using critic_input_type = Critic;  ///< what the critic sees
+  using config_type = Config;        ///< the hyperparameters
+  using update_type = UpdateStats;   ///< what an update reports
   using callbacks_type = Callbacks;  ///< what train() reports to
 
   /// @brief Columns per inference chunk and samples per gradient shard.
@@ -197,7 +200,7 @@ class PPO {
   /// @param group The processes; must outlive this object.
   void spread_over(distributed::Group& group) { group_ = &group; }
 
-  // ------------------------------------------------------------------ Algorithm
+  // ------------------------------------------------------------------ without a Trainer
 
   /// @brief Trains on `config().num_envs` copies of @p env until @p budget timesteps have
   /// been collected (counting earlier calls), finishing the iteration that crosses it.
@@ -463,17 +466,8 @@ class PPO {
       joint_actions_.assign(rollout_.per_step(), 0);
       indices_.reserve(rollout_.size());
       sequences_.reserve(rollout_.size());
-      const std::size_t mb = std::min(config_.minibatch_size, rollout_.size());
-      mb_actor_in_.resize(static_cast<Eigen::Index>(actors_.input_size()), static_cast<Eigen::Index>(mb));
-      mb_critic_in_.resize(static_cast<Eigen::Index>(critic_in), static_cast<Eigen::Index>(mb));
-      mb_masks_.assign(mb * width, 0);
-      for (auto* v : {&mb_old_log_probs_, &mb_advantages_, &mb_targets_, &mb_old_values_}) v->assign(mb, 0.0f);
-      mb_actions_.assign(mb, 0);
-      mb_memory_.resize(static_cast<Eigen::Index>(config_.recurrent),
-                        static_cast<Eigen::Index>(config_.recurrent > 0 ? mb : 0));
-      mb_critic_memory_.resize(static_cast<Eigen::Index>(config_.critic_recurrent),
-                               static_cast<Eigen::Index>(config_.critic_recurrent > 0 ? mb : 0));
-      mb_starts_.assign(recurrent() ? mb : 0, 0);
+      minibatch_.allocate(std::min(config_.minibatch_size, rollout_.size()), width, actors_.input_size(), critic_in,
+                          config_.recurrent, config_.critic_recurrent);
       staging_memory_.resize(static_cast<Eigen::Index>(config_.critic_recurrent), static_cast<Eigen::Index>(chunk));
       staging_starts_.assign(chunk, 0);
       actor_total_ = nn::Vector<float>::Zero(actors_.net(0).parameters.size());
@@ -677,24 +671,24 @@ class PPO {
     const std::size_t K = rollout_.width;
     const auto first = static_cast<Eigen::Index>(begin);
     const auto n = static_cast<Eigen::Index>(count);
-    const auto actor_in = mb_actor_in_.middleCols(first, n);
+    const auto actor_in = minibatch_.actor_inputs.middleCols(first, n);
     const auto logits = [&] {
       if (actors_.recurrent() == 0) return nn::forward(actors_.net(g), actor_in, s.actor);
       // The shard holds whole sequences, time-major, each from its recorded entering state.
       const std::size_t L = sequence_length();
       return nn::forward(actors_.net(g), actor_in, s.actor,
-                         mb_memory_.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
-                         std::span<const std::uint8_t>(mb_starts_).subspan(begin, count));
+                         minibatch_.memory.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
+                         std::span<const std::uint8_t>(minibatch_.starts).subspan(begin, count));
     }();
     auto dlogits = nn::output_gradient(s.actor);
     const auto entropy_weight = static_cast<float>(-config_.entropy_coef * inv_m);
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto i = static_cast<std::size_t>(first + j);
-      const std::span<const std::uint8_t> mask(mb_masks_.data() + i * K, K);
+      const std::span<const std::uint8_t> mask(minibatch_.masks.data() + i * K, K);
       nn::masked_log_softmax<float>(std::span<const float>(logits.col(j).data(), K), mask, s.log_probs);
-      const int action = mb_actions_[i];
-      const PolicyTerms p = clipped_surrogate(s.log_probs[static_cast<std::size_t>(action)], mb_old_log_probs_[i],
-                                              mb_advantages_[i], config_.clip);
+      const int action = minibatch_.actions[i];
+      const PolicyTerms p = clipped_surrogate(s.log_probs[static_cast<std::size_t>(action)], minibatch_.old_log_probs[i],
+                                              minibatch_.advantages[i], config_.clip);
       const float h = nn::entropy<float>(s.log_probs, mask);
       nn::log_prob_entropy_gradient<float>(s.log_probs, mask, action, static_cast<float>(p.d_log_prob * inv_m),
                                            entropy_weight, std::span<float>(dlogits.col(j).data(), K));
@@ -704,124 +698,136 @@ class PPO {
       s.clipped += p.clipped ? 1.0 : 0.0;
     }
     nn::backward(actors_.net(g), actor_in, s.actor, s.actor_grad);
-    const auto critic_in = mb_critic_in_.middleCols(first, n);
+    const auto critic_in = minibatch_.critic_inputs.middleCols(first, n);
     const auto v = [&] {
       if (config_.critic_recurrent == 0) return nn::forward(critics_[g], critic_in, s.critic);
       const std::size_t L = sequence_length();
       return nn::forward(critics_[g], critic_in, s.critic,
-                         mb_critic_memory_.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
-                         std::span<const std::uint8_t>(mb_starts_).subspan(begin, count));
+                         minibatch_.critic_memory.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
+                         std::span<const std::uint8_t>(minibatch_.starts).subspan(begin, count));
     }();
     auto dv = nn::output_gradient(s.critic);
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto i = static_cast<std::size_t>(first + j);
       const ValueTerms vt =
-          value_loss(v(0, j), mb_old_values_[i], mb_targets_[i], config_.value_clip, config_.huber_delta);
+          value_loss(v(0, j), minibatch_.old_values[i], minibatch_.targets[i], config_.value_clip, config_.huber_delta);
       dv(0, j) = static_cast<float>(config_.value_coef * vt.d_value * inv_m);
       s.value_loss += vt.loss;
     }
     nn::backward(critics_[g], critic_in, s.critic, s.critic_grad);
   }
 
+  // A shard's statistics: policy loss, value loss, entropy, KL, clipped samples.
+  using ShardLosses = std::array<double, 5>;
+  static ShardLosses shard_losses(const Scratch& s) { return {s.policy_loss, s.value_loss, s.entropy, s.kl, s.clipped}; }
+
+  // Sums over an update's gradient steps, for its UpdateStats.
+  struct UpdateSums {
+    ShardLosses losses{};
+    double samples = 0, actor_norm = 0, critic_norm = 0;
+    std::uint64_t steps = 0;
+  };
+
+  // The update: advantages by GAE, then per network `epochs` passes over its samples in
+  // shuffled minibatches, one Adam step each (an epoch whose minibatch passes the KL limit
+  // ends the network's update).
   bool update(ThreadPool& pool, UpdateStats& out, const std::function<bool()>& stop) {
-    Rollout& r = rollout_;
+    const Rollout& r = rollout_;
     compute_gae(GaeInput{r.steps, r.per_step(), r.rewards, r.estimates, r.terminated, r.truncated, r.bootstrap,
                          r.last_values},
-                config_.gamma, config_.gae_lambda, r.advantages, r.returns);
-    out = UpdateStats{};
-    out.explained_variance = explained_variance();
-    double sum_policy = 0, sum_value = 0, sum_entropy = 0, sum_kl = 0, sum_clipped = 0, samples = 0;
-    double sum_actor_norm = 0, sum_critic_norm = 0;
+                config_.gamma, config_.gae_lambda, rollout_.advantages, rollout_.returns);
+    UpdateSums sums;
     std::uint64_t epochs_done = 0;
-    const nn::AdamConfig actor_opt{config_.actor_learning_rate, 0.9, 0.999, config_.adam_epsilon};
-    const nn::AdamConfig critic_opt{config_.critic_learning_rate, 0.9, 0.999, config_.adam_epsilon};
     for (std::size_t g = 0; g < groups(); ++g) {
-      indices_.clear();
-      for (std::size_t t = 0; t < r.steps; ++t) {
-        for (std::size_t a = 0; a < r.agents; ++a) {
-          if (actors_.group_of(a) != g) continue;
-          for (std::size_t e = 0; e < r.envs; ++e) indices_.push_back(r.index(t, a, e));
-        }
-      }
-      prepare_targets(g);
-      // Minibatches of whole sequences (of one sample each for a feed-forward actor): a
-      // sequence is named by its first sample, one of the first steps of its L.
-      const std::size_t L = sequence_length();
-      sequences_.clear();
-      for (std::size_t i : indices_) {
-        if ((i / r.per_step()) % L == 0) sequences_.push_back(i);
-      }
-      const std::size_t M = std::min(config_.minibatch_size, indices_.size()) / L;
+      prepare_group(g);
+      const std::size_t M = std::min(config_.minibatch_size, indices_.size()) / sequence_length();
       bool kl_stop = false;
       std::uint64_t group_epochs = 0;
       for (std::size_t epoch = 0; epoch < config_.epochs && !kl_stop; ++epoch) {
         shuffling_.shuffle(std::span<std::size_t>(sequences_));
-        for (std::size_t start = 0; start < sequences_.size(); start += M) {
+        for (std::size_t start = 0; start < sequences_.size() && !kl_stop; start += M) {
           if (stop && stop()) return false;
-          const std::size_t m = std::min(M, sequences_.size() - start) * L;
-          gather(std::span<const std::size_t>(sequences_).subspan(start, m / L));
-          const double inv_m = 1.0 / static_cast<double>(m);
-          const std::size_t shards = (m + chunk - 1) / chunk;
-          const std::size_t slots = std::min(pool.size(), scratch_.size());
-          actor_total_.setZero();
-          critic_total_.setZero();
-          ShardLosses sums{};
-          const distributed::Block mine = group_->block(shards);
-          for (std::size_t wave = mine.begin; wave < mine.end; wave += slots) {
-            const std::size_t n = std::min(slots, mine.end - wave);
-            pool.parallel_for(n, [&](std::size_t j) {
-              const std::size_t begin = (wave + j) * chunk;
-              shard_gradients(g, begin, std::min(chunk, m - begin), inv_m, scratch_[j]);
-            });
-            for (std::size_t j = 0; j < n; ++j) {  // fixed order: shard by shard
-              if (group_->spread()) {
-                pack_shard(scratch_[j], wave + j - mine.begin);
-              } else {
-                add_shard(scratch_[j].actor_grad, scratch_[j].critic_grad, shard_losses(scratch_[j]), sums);
-              }
-            }
-          }
-          if (group_->spread()) chain_shards(shards, mine, sums);
-          const auto [policy, value, entropy, kl, clipped] = sums;
-          if (config_.target_kl > 0 && kl * inv_m > 1.5 * config_.target_kl) {
-            kl_stop = true;
-            break;
-          }
-          sum_actor_norm += nn::clip_by_global_norm(actor_total_, config_.max_grad_norm);
-          sum_critic_norm += nn::clip_by_global_norm(critic_total_, config_.max_grad_norm);
-          // During the warm-up the critic learns the values of the initial policy first.
-          if (iteration_ >= config_.actor_warmup) {
-            nn::adam_step(actor_opt, actor_adam_[g], actors_.net(g).parameters, actor_total_);
-          }
-          nn::adam_step(critic_opt, critic_adam_[g], critics_[g].parameters, critic_total_);
-          sum_policy += policy;
-          sum_value += value;
-          sum_entropy += entropy;
-          sum_kl += kl;
-          sum_clipped += clipped;
-          samples += static_cast<double>(m);
-          ++out.gradient_steps;
+          const std::size_t picked = std::min(M, sequences_.size() - start);
+          kl_stop = !minibatch_step(g, std::span<const std::size_t>(sequences_).subspan(start, picked), pool, sums);
         }
         if (!kl_stop) ++group_epochs;
       }
       epochs_done = g == 0 ? group_epochs : std::min(epochs_done, group_epochs);
     }
-    if (samples > 0) {
-      out.policy_loss = sum_policy / samples;
-      out.value_loss = sum_value / samples;
-      out.entropy = sum_entropy / samples;
-      out.approx_kl = sum_kl / samples;
-      out.clip_fraction = sum_clipped / samples;
-      out.actor_grad_norm = sum_actor_norm / static_cast<double>(out.gradient_steps);
-      out.critic_grad_norm = sum_critic_norm / static_cast<double>(out.gradient_steps);
-    }
-    out.epochs = epochs_done;
+    out = update_stats(sums, epochs_done);
     return true;
   }
 
-  // A shard's statistics: policy loss, value loss, entropy, KL, clipped samples.
-  using ShardLosses = std::array<double, 5>;
-  static ShardLosses shard_losses(const Scratch& s) { return {s.policy_loss, s.value_loss, s.entropy, s.kl, s.clipped}; }
+  // One gradient step of network group g on the picked sequences; false (and no step)
+  // when the minibatch's approximate KL passes 1.5 x target_kl.
+  bool minibatch_step(std::size_t g, std::span<const std::size_t> picked, ThreadPool& pool, UpdateSums& sums) {
+    const std::size_t m = picked.size() * sequence_length();
+    gather(picked);
+    const double inv_m = 1.0 / static_cast<double>(m);
+    const ShardLosses losses = minibatch_gradient(g, m, inv_m, pool);
+    if (config_.target_kl > 0 && losses[3] * inv_m > 1.5 * config_.target_kl) return false;
+    sums.actor_norm += nn::clip_by_global_norm(actor_total_, config_.max_grad_norm);
+    sums.critic_norm += nn::clip_by_global_norm(critic_total_, config_.max_grad_norm);
+    // During the warm-up the critic learns the values of the initial policy first.
+    if (iteration_ >= config_.actor_warmup) {
+      const nn::AdamConfig actor_opt{config_.actor_learning_rate, 0.9, 0.999, config_.adam_epsilon};
+      nn::adam_step(actor_opt, actor_adam_[g], actors_.net(g).parameters, actor_total_);
+    }
+    const nn::AdamConfig critic_opt{config_.critic_learning_rate, 0.9, 0.999, config_.adam_epsilon};
+    nn::adam_step(critic_opt, critic_adam_[g], critics_[g].parameters, critic_total_);
+    for (std::size_t k = 0; k < losses.size(); ++k) sums.losses[k] += losses[k];
+    sums.samples += static_cast<double>(m);
+    ++sums.steps;
+    return true;
+  }
+
+  // The gradient of the m gathered samples of group g into actor_total_ / critic_total_:
+  // shards of `chunk` samples computed on the threads (and spread over the processes),
+  // summed in shard order whoever computed them. Returns the summed losses.
+  ShardLosses minibatch_gradient(std::size_t g, std::size_t m, double inv_m, ThreadPool& pool) {
+    const std::size_t shards = (m + chunk - 1) / chunk;
+    const std::size_t slots = std::min(pool.size(), scratch_.size());
+    actor_total_.setZero();
+    critic_total_.setZero();
+    ShardLosses sums{};
+    const distributed::Block mine = group_->block(shards);
+    for (std::size_t wave = mine.begin; wave < mine.end; wave += slots) {
+      const std::size_t n = std::min(slots, mine.end - wave);
+      pool.parallel_for(n, [&](std::size_t j) {
+        const std::size_t begin = (wave + j) * chunk;
+        shard_gradients(g, begin, std::min(chunk, m - begin), inv_m, scratch_[j]);
+      });
+      for (std::size_t j = 0; j < n; ++j) {  // fixed order: shard by shard
+        if (group_->spread()) {
+          pack_shard(scratch_[j], wave + j - mine.begin);
+        } else {
+          add_shard(scratch_[j].actor_grad, scratch_[j].critic_grad, shard_losses(scratch_[j]), sums);
+        }
+      }
+    }
+    if (group_->spread()) chain_shards(shards, mine, sums);
+    return sums;
+  }
+
+  // The means an update reports.
+  [[nodiscard]] UpdateStats update_stats(const UpdateSums& sums, std::uint64_t epochs) const {
+    UpdateStats out;
+    out.explained_variance = explained_variance();
+    out.gradient_steps = sums.steps;
+    if (sums.samples > 0) {
+      const auto [policy, value, entropy, kl, clipped] = sums.losses;
+      out.policy_loss = policy / sums.samples;
+      out.value_loss = value / sums.samples;
+      out.entropy = entropy / sums.samples;
+      out.approx_kl = kl / sums.samples;
+      out.clip_fraction = clipped / sums.samples;
+      out.actor_grad_norm = sums.actor_norm / static_cast<double>(sums.steps);
+      out.critic_grad_norm = sums.critic_norm / static_cast<double>(sums.steps);
+    }
+    out.epochs = epochs;
+    return out;
+  }
+
   // Adds one shard to the minibatch's sums (the gradients to actor_total_ and critic_total_).
   template <class ActorGrad, class CriticGrad>
   void add_shard(const ActorGrad& actor, const CriticGrad& critic, const ShardLosses& losses, ShardLosses& sums) {
@@ -911,10 +917,23 @@ class PPO {
     group_->gather_ranges(std::span<float>(rollout_.estimates).subspan(base), column_bounds_, 1);
   }
 
-  // Updates the group's value normaliser with its returns, then writes its targets and
-  // (normalised) advantages.
-  void prepare_targets(std::size_t g) {
+  // Network group g's samples (indices_) and its training sequences (sequences_: each
+  // named by its first sample, one of the first steps of its L; single samples for
+  // feed-forward networks); updates the group's value normaliser with their returns, then
+  // writes their targets and (normalised) advantages.
+  void prepare_group(std::size_t g) {
     Rollout& r = rollout_;
+    indices_.clear();
+    for (std::size_t t = 0; t < r.steps; ++t) {
+      for (std::size_t a = 0; a < r.agents; ++a) {
+        if (actors_.group_of(a) != g) continue;
+        for (std::size_t e = 0; e < r.envs; ++e) indices_.push_back(r.index(t, a, e));
+      }
+    }
+    sequences_.clear();
+    for (std::size_t i : indices_) {
+      if ((i / r.per_step()) % sequence_length() == 0) sequences_.push_back(i);
+    }
     group_values_.clear();
     for (std::size_t i : indices_) group_values_.push_back(r.returns[i]);
     if (config_.value_normalization) value_norm_[g].update(group_values_);
@@ -947,10 +966,10 @@ class PPO {
       const std::size_t i = picked[sequence] + t * r.per_step();
       const std::size_t column = shard * chunk + t * in_shard + sequence % per_shard;
       if (recurrent()) {
-        mb_starts_[column] = r.starts[i];
-        if (t == 0 && config_.recurrent > 0) mb_memory_.col(static_cast<Eigen::Index>(sequence)) = r.memory.col(static_cast<Eigen::Index>(i));
+        minibatch_.starts[column] = r.starts[i];
+        if (t == 0 && config_.recurrent > 0) minibatch_.memory.col(static_cast<Eigen::Index>(sequence)) = r.memory.col(static_cast<Eigen::Index>(i));
         if (t == 0 && config_.critic_recurrent > 0) {
-          mb_critic_memory_.col(static_cast<Eigen::Index>(sequence)) = r.critic_memory.col(static_cast<Eigen::Index>(i));
+          minibatch_.critic_memory.col(static_cast<Eigen::Index>(sequence)) = r.critic_memory.col(static_cast<Eigen::Index>(i));
         }
       }
       put_sample(i, column);
@@ -962,15 +981,15 @@ class PPO {
     const Rollout& r = rollout_;
     const std::size_t K = r.width;
     const auto col = static_cast<Eigen::Index>(j);
-    mb_actor_in_.col(col) = r.actor_inputs.col(static_cast<Eigen::Index>(i));
-    mb_critic_in_.col(col) = r.critic_inputs.col(static_cast<Eigen::Index>(i));
+    minibatch_.actor_inputs.col(col) = r.actor_inputs.col(static_cast<Eigen::Index>(i));
+    minibatch_.critic_inputs.col(col) = r.critic_inputs.col(static_cast<Eigen::Index>(i));
     std::copy_n(r.masks.begin() + static_cast<std::ptrdiff_t>(i * K), K,
-                mb_masks_.begin() + static_cast<std::ptrdiff_t>(j * K));
-    mb_actions_[j] = r.actions[i];
-    mb_old_log_probs_[j] = r.log_probs[i];
-    mb_advantages_[j] = r.advantages[i];
-    mb_targets_[j] = r.targets[i];
-    mb_old_values_[j] = r.values[i];
+                minibatch_.masks.begin() + static_cast<std::ptrdiff_t>(j * K));
+    minibatch_.actions[j] = r.actions[i];
+    minibatch_.old_log_probs[j] = r.log_probs[i];
+    minibatch_.advantages[j] = r.advantages[i];
+    minibatch_.targets[j] = r.targets[i];
+    minibatch_.old_values[j] = r.values[i];
   }
 
   [[nodiscard]] double explained_variance() const {
@@ -1025,17 +1044,7 @@ class PPO {
   nn::Matrix<float> staging_memory_;
   std::vector<std::uint8_t> staging_starts_;
   std::vector<float> group_values_;
-  nn::Matrix<float> mb_actor_in_;
-  nn::Matrix<float> mb_critic_in_;
-  std::vector<std::uint8_t> mb_masks_;
-  std::vector<int> mb_actions_;
-  std::vector<float> mb_old_log_probs_;
-  std::vector<float> mb_advantages_;
-  std::vector<float> mb_targets_;
-  std::vector<float> mb_old_values_;
-  nn::Matrix<float> mb_memory_;
-  nn::Matrix<float> mb_critic_memory_;
-  std::vector<std::uint8_t> mb_starts_;
+  Minibatch minibatch_;
   nn::Vector<float> actor_total_;
   nn::Vector<float> critic_total_;
   std::vector<float> shard_records_;       // spread: this process's shards of a minibatch

@@ -1,5 +1,6 @@
 /// @file rollout.hpp
-/// @brief The rollout buffer: one iteration's samples, allocated once.
+/// @brief The rollout buffer (one iteration's samples) and the minibatch buffer (the
+/// samples of one gradient step), each allocated once.
 ///
 /// Sample `s = (t * agents + a) * envs + e` is agent a of environment e at step t, so the
 /// samples of one step are contiguous, and within a step each agent's samples are too (a
@@ -87,6 +88,42 @@ struct Rollout {
     critic_memory.resize(static_cast<Eigen::Index>(critic_recurrent),
                          critic_recurrent > 0 ? static_cast<Eigen::Index>(n) : 0);
     starts.assign(recurrent > 0 || critic_recurrent > 0 ? n : 0, 0);
+  }
+};
+
+/// @brief The samples of one minibatch, copied out of the Rollout in the order the
+/// gradient shards read them (see PPO's gather()).
+struct Minibatch {
+  nn::Matrix<float> actor_inputs;      ///< actor input per column
+  nn::Matrix<float> critic_inputs;     ///< critic input per column
+  std::vector<std::uint8_t> masks;     ///< K flags per column
+  std::vector<int> actions;            ///< action taken
+  std::vector<float> old_log_probs;    ///< log pi_old(action)
+  std::vector<float> advantages;       ///< advantage (normalised when configured)
+  std::vector<float> targets;          ///< value target on the critic's scale
+  std::vector<float> old_values;       ///< the critic's output when the sample was collected
+  nn::Matrix<float> memory;            ///< recurrent actors: the state entering each sequence
+  nn::Matrix<float> critic_memory;     ///< recurrent critics: the state entering each sequence
+  std::vector<std::uint8_t> starts;    ///< recurrent networks: the column's step starts an episode
+
+  /// @brief Allocates every buffer for minibatches of up to @p columns samples.
+  /// @param columns Most samples per minibatch.
+  /// @param width Action width K.
+  /// @param actor_input Rows of actor_inputs.
+  /// @param critic_input Rows of critic_inputs.
+  /// @param recurrent Rows of memory (0 for a feed-forward actor).
+  /// @param critic_recurrent Rows of critic_memory (0 for a feed-forward critic).
+  void allocate(std::size_t columns, std::size_t width, std::size_t actor_input, std::size_t critic_input,
+                std::size_t recurrent, std::size_t critic_recurrent) {
+    const auto n = static_cast<Eigen::Index>(columns);
+    actor_inputs.resize(static_cast<Eigen::Index>(actor_input), n);
+    critic_inputs.resize(static_cast<Eigen::Index>(critic_input), n);
+    masks.assign(columns * width, 0);
+    for (auto* v : {&old_log_probs, &advantages, &targets, &old_values}) v->assign(columns, 0.0f);
+    actions.assign(columns, 0);
+    memory.resize(static_cast<Eigen::Index>(recurrent), recurrent > 0 ? n : 0);
+    critic_memory.resize(static_cast<Eigen::Index>(critic_recurrent), critic_recurrent > 0 ? n : 0);
+    starts.assign(recurrent > 0 || critic_recurrent > 0 ? columns : 0, 0);
   }
 };
 

@@ -1,5 +1,6 @@
 /// @file trainer.hpp
-/// @brief The training loop around a PPO learner: rollouts on a thread pool, periodic
+/// @brief The training loop around any Algorithm (MAPPO, IPPO or one of your own, see
+/// algorithm.hpp): rollouts on a thread pool, periodic
 /// deterministic evaluation, `progress.csv` / `timing.csv` / `summary.json`, a progress
 /// display, Ctrl-C handling and atomic, versioned, checksummed checkpoints with exact resume.
 ///
@@ -7,7 +8,7 @@
 /// | file | content |
 /// |---|---|
 /// | `config.json` | algorithm, hyperparameters, options, spaces, metric names |
-/// | `progress.csv` | one row per iteration; only deterministic columns, so the same seed gives the same file byte for byte (any thread count) |
+/// | `progress.csv` | one row per iteration: the episodes that ended, the algorithm's update statistics (one column per field of its `update_type`), the evaluations; only deterministic columns, so the same seed gives the same file byte for byte (any thread count) |
 /// | `timing.csv` | wall-clock columns per iteration (elapsed, collect, update, evaluation seconds, steps per second) |
 /// | `summary.json` | status, totals, the latest and the best evaluation |
 /// | `checkpoints/iteration-<8 digits>.ckpt` | full state for an exact resume (the newest `keep_checkpoints`) |
@@ -39,10 +40,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "decpomdp/algorithm.hpp"
 #include "decpomdp/concepts.hpp"
 #include "decpomdp/distributed/group.hpp"
+#include "decpomdp/episodes.hpp"
 #include "decpomdp/nn/serialize.hpp"
-#include "decpomdp/ppo/config.hpp"
 #include "decpomdp/ppo/spaces.hpp"
 #include "decpomdp/ppo/stats.hpp"
 #include "decpomdp/random.hpp"
@@ -76,10 +78,15 @@ struct Summary {
 };
 
 /// @brief What a Trainer reports while it runs.
-struct TrainerCallbacks {
+/// @tparam Report The algorithm's IterationReportOf.
+template <class Report>
+struct TrainerCallbacksOf {
   /// @brief After every iteration (and its evaluation, if one ran: else null).
-  std::function<void(const ppo::IterationReport&, const EvaluationResult*)> on_iteration;
+  std::function<void(const Report&, const EvaluationResult*)> on_iteration;
 };
+
+/// @brief The callbacks of a Trainer of MAPPO or IPPO.
+using TrainerCallbacks = TrainerCallbacksOf<IterationReportOf<ppo::UpdateStats>>;
 
 /// @brief Ranks evaluations for `policy-best.ckpt`: whether @p candidate beats @p best.
 using EvaluationOrder = std::function<bool(const EvaluationResult& candidate, const EvaluationResult& best)>;
@@ -121,8 +128,8 @@ template <class Env>
   return out;
 }
 
-/// @brief Trains a PPO learner (MAPPO or IPPO) on a list of training environments and
-/// evaluates it on separate ones.
+/// @brief Trains an Algorithm (MAPPO, IPPO or a user's own) on a list of training
+/// environments and evaluates it on separate ones.
 ///
 /// @code
 /// using decpomdp::train::Trainer;
@@ -132,39 +139,44 @@ template <class Env>
 /// @endcode
 /// @tparam Env The environment type (an Environment; MaskedEnvironment and ReportsMetrics
 /// are used when modelled).
-/// @tparam Learner ppo::PPO<...>, i.e. MAPPO or IPPO.
+/// @tparam Learner An Algorithm on Env (algorithm.hpp): MAPPO, IPPO or one of your own.
 template <Environment Env, class Learner>
 class Trainer {
+  static_assert(explain_algorithm<Learner, Env>());
+
  public:
   using env_type = Env;          ///< the environment type
   using learner_type = Learner;  ///< the learner type
+  using config_type = typename Learner::config_type;  ///< the learner's hyperparameters
+  using report_type = IterationReportOf<typename Learner::update_type>;  ///< what an iteration reports
+  using callbacks_type = TrainerCallbacksOf<report_type>;  ///< what run() reports to
 
   /// @brief Sets up a run; nothing is written until run().
   /// @param train_envs Exactly `config.num_envs` environments with equal sizes (their
   /// contents may differ, e.g. one map each; see replicate()).
   /// @param eval_envs Evaluation environments with the same sizes (may be empty).
-  /// @param config The hyperparameters.
+  /// @param config The hyperparameters (`config.num_envs` environments).
   /// @param options Seed, threads, output folder, evaluation and checkpoint settings.
   /// @throws std::invalid_argument for a bad config, a wrong number of environments or
   /// environments of different sizes.
-  Trainer(std::vector<Env> train_envs, std::vector<Env> eval_envs, ppo::Config config, Options options)
-      : config_((ppo::validate(config), std::move(config))),
+  Trainer(std::vector<Env> train_envs, std::vector<Env> eval_envs, config_type config, Options options)
+      : config_(std::move(config)),
         options_(std::move(options)),
         pool_(std::make_unique<ThreadPool>(options_.threads)),
         learner_(make_learner(train_envs, config_, options_)),
         envs_(std::move(train_envs), SeedTree{options_.seed}.stream(Stream::environments), *pool_,
-              Learner::vector_env_options(true)),
+              vector_env_options_for<Learner>(true)),
         evaluator_(std::move(eval_envs), options_.eval_seed, options_.eval_episodes, options_.eval_max_steps) {
-    if (evaluator_.size() > 0 && !(ppo::spaces_of(evaluator_.env(0)) == learner_.spaces())) {
+    if (evaluator_.size() > 0 && !(ppo::spaces_of(evaluator_.env(0)) == learner_.actors().spaces())) {
       throw std::invalid_argument("Trainer: the evaluation environments have spaces " +
                                   to_json(ppo::spaces_of(evaluator_.env(0))).dump() +
-                                  ", the training environments " + to_json(learner_.spaces()).dump());
+                                  ", the training environments " + to_json(learner_.actors().spaces()).dump());
     }
   }
 
   /// @brief The hyperparameters.
   /// @return The config.
-  [[nodiscard]] const ppo::Config& config() const noexcept { return config_; }
+  [[nodiscard]] const config_type& config() const noexcept { return config_; }
   /// @brief The run options.
   /// @return The options.
   [[nodiscard]] const Options& options() const noexcept { return options_; }
@@ -211,7 +223,9 @@ class Trainer {
   /// every process agrees.
   /// @param group The processes; must outlive the Trainer.
   /// @throws std::logic_error after run() or resume().
-  void spread_over(distributed::Group& group) {
+  void spread_over(distributed::Group& group)
+    requires SpreadsOver<Learner>
+  {
     if (started_) throw std::logic_error("Trainer::spread_over: the run has already started");
     group_ = &group;
     learner_.spread_over(group);
@@ -249,7 +263,9 @@ class Trainer {
   /// resumed run needs no second call.
   /// @param actors Actors of the learner's spaces and network shapes.
   /// @throws std::logic_error after run() or resume(); std::invalid_argument if they do not fit.
-  void start_from(const ppo::Actors& actors) {
+  void start_from(const ppo::Actors& actors)
+    requires StartsFromActors<Learner>
+  {
     if (started_) throw std::logic_error("Trainer::start_from: the run has already started");
     learner_.set_actors(actors);
   }
@@ -299,7 +315,7 @@ class Trainer {
   /// @return How it ended (also written to `summary.json`).
   /// @throws std::runtime_error if the output folder already holds a run (and neither
   /// resume() nor `overwrite` was used), or on an I/O error.
-  Summary run(Budget budget, const TrainerCallbacks& callbacks = {}) {
+  Summary run(Budget budget, const callbacks_type& callbacks = {}) {
     InterruptGuard guard;
     const auto session_start = std::chrono::steady_clock::now();
     const double elapsed_before = elapsed_seconds_;
@@ -333,7 +349,8 @@ class Trainer {
         break;
       }
       const auto iteration_start = std::chrono::steady_clock::now();
-      const std::optional<ppo::IterationReport> report = learner_.iterate(envs_, *pool_, stop_within);
+      const std::uint64_t timesteps_before = learner_.timesteps();
+      const std::optional<report_type> report = learner_.iterate(envs_, *pool_, stop_within);
       if (!report) {
         restore(boundary);  // drop the half-done iteration
         status = "interrupted";
@@ -348,18 +365,16 @@ class Trainer {
         note_evaluation(*evaluation, report->iteration);
       }
       const double iteration_seconds = seconds_since(iteration_start);
+      const double steps_per_second = static_cast<double>(report->timesteps - timesteps_before) / iteration_seconds;
       elapsed_seconds_ = elapsed_before + seconds_since(session_start);
-      last_iteration_ = {{"training", stats_json(report->training)},
-                         {"policy_loss", report->update.policy_loss},
-                         {"value_loss", report->update.value_loss},
-                         {"entropy", report->update.entropy},
-                         {"approx_kl", report->update.approx_kl}};
+      last_iteration_ = reflect::to_json(report->update);
+      last_iteration_["training"] = stats_json(report->training);
       if (writes()) {
         progress_log_.write(progress_row(*report, evaluation ? &*evaluation : nullptr));
         timing_log_.write({format_number(report->iteration), format_number(report->timesteps),
                            format_number(elapsed_seconds_), format_number(report->collect_seconds),
                            format_number(report->update_seconds), format_number(eval_seconds),
-                           format_number(static_cast<double>(rollout_timesteps()) / iteration_seconds)});
+                           format_number(steps_per_second)});
       }
       boundary = snapshot_state();
       if (writes() && options_.checkpoint_interval > 0 && report->iteration % options_.checkpoint_interval == 0) {
@@ -374,7 +389,7 @@ class Trainer {
       line.mean_return = report->training.mean_return;
       line.has_eval = evaluation.has_value();
       line.eval_return = evaluation ? evaluation->greedy.mean_return : 0.0;
-      line.steps_per_second = static_cast<double>(rollout_timesteps()) / iteration_seconds;
+      line.steps_per_second = steps_per_second;
       progress.update(line);
       if (callbacks.on_iteration) callbacks.on_iteration(*report, evaluation ? &*evaluation : nullptr);
     }
@@ -427,7 +442,7 @@ class Trainer {
   void save_checkpoint(const std::filesystem::path& file) { snapshot_state().write(file); }
 
  private:
-  static Learner make_learner(const std::vector<Env>& envs, const ppo::Config& config, const Options& options) {
+  static Learner make_learner(const std::vector<Env>& envs, const config_type& config, const Options& options) {
     if (envs.size() != config.num_envs) {
       throw std::invalid_argument("Trainer: config.num_envs is " + std::to_string(config.num_envs) + " but " +
                                   std::to_string(envs.size()) +
@@ -451,7 +466,6 @@ class Trainer {
 
   [[nodiscard]] bool writes() const { return !options_.output_dir.empty() && group_->rank() == 0; }
   [[nodiscard]] std::filesystem::path out() const { return options_.output_dir; }
-  [[nodiscard]] std::uint64_t rollout_timesteps() const { return ppo::rollout_length(config_) * config_.num_envs; }
   static double seconds_since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   }
@@ -470,7 +484,7 @@ class Trainer {
             {"library_version", std::string(version_string)},
             {"config", reflect::to_json(config_)},
             {"options", reflect::to_json(options_)},
-            {"spaces", to_json(learner_.spaces())},
+            {"spaces", to_json(learner_.actors().spaces())},
             {"metrics", metric_names_},
             {"train_envs", envs_.num_envs()},
             {"eval_envs", evaluator_.size()}};
@@ -490,10 +504,7 @@ class Trainer {
     std::vector<std::string> h{"iteration",   "timesteps",   "episodes",   "iteration_episodes",
                                "mean_return", "min_return",  "max_return", "mean_length"};
     for (const auto& m : metric_names_) h.push_back("mean_" + m);
-    for (const char* c : {"policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction", "actor_grad_norm",
-                          "critic_grad_norm", "explained_variance", "epochs"}) {
-      h.emplace_back(c);
-    }
+    for (const reflect::Help& column : Learner::update_type::help) h.emplace_back(column.field);
     if (evaluator_.size() > 0) {
       for (const char* mode : {"greedy", "sampled"}) {
         const std::string p = std::string("eval_") + mode + "_";
@@ -516,7 +527,7 @@ class Trainer {
   }
 
   // The metric cells of some episodes, matched by name (empty where absent).
-  void metric_cells(const ppo::EpisodeStats& s, std::vector<std::string>& row) const {
+  void metric_cells(const EpisodeStats& s, std::vector<std::string>& row) const {
     for (const auto& name : metric_names_) {
       std::string cell;
       for (std::size_t m = 0; m < s.metric_count; ++m) {
@@ -526,7 +537,7 @@ class Trainer {
     }
   }
 
-  std::vector<std::string> progress_row(const ppo::IterationReport& r, const EvaluationResult* eval) const {
+  std::vector<std::string> progress_row(const report_type& r, const EvaluationResult* eval) const {
     std::vector<std::string> row{format_number(r.iteration), format_number(r.timesteps), format_number(r.episodes),
                                  format_number(r.training.episodes)};
     const bool any = r.training.episodes > 0;
@@ -534,14 +545,9 @@ class Trainer {
       row.push_back(any ? format_number(v) : "");
     }
     metric_cells(r.training, row);
-    const ppo::UpdateStats& u = r.update;
-    for (double v : {u.policy_loss, u.value_loss, u.entropy, u.approx_kl, u.clip_fraction, u.actor_grad_norm,
-                     u.critic_grad_norm, u.explained_variance}) {
-      row.push_back(format_number(v));
-    }
-    row.push_back(format_number(u.epochs));
+    reflect::for_each_field(r.update, [&](std::string_view, const auto& value) { row.push_back(format_number(value)); });
     if (evaluator_.size() > 0) {
-      for (const ppo::EpisodeStats* s : {eval ? &eval->greedy : nullptr, eval ? &eval->sampled : nullptr}) {
+      for (const EpisodeStats* s : {eval ? &eval->greedy : nullptr, eval ? &eval->sampled : nullptr}) {
         if (s == nullptr) {
           row.insert(row.end(), 2 + metric_names_.size(), "");
           continue;
@@ -567,7 +573,7 @@ class Trainer {
     }
   }
 
-  static nlohmann::json stats_json(const ppo::EpisodeStats& s) {
+  static nlohmann::json stats_json(const EpisodeStats& s) {
     nlohmann::json j = {{"episodes", s.episodes},     {"mean_return", s.mean_return}, {"min_return", s.min_return},
                         {"max_return", s.max_return}, {"mean_length", s.mean_length}};
     for (std::size_t m = 0; m < s.metric_count; ++m) j["mean_" + std::string(s.metrics[m].name)] = s.metrics[m].value;
@@ -702,7 +708,7 @@ class Trainer {
       return;
     }
     auto stats = [&](const nlohmann::json& s) {
-      ppo::EpisodeStats out;
+      EpisodeStats out;
       out.episodes = s.at("episodes").get<std::uint64_t>();
       out.mean_return = s.at("mean_return").get<double>();
       out.min_return = s.at("min_return").get<double>();
@@ -730,7 +736,7 @@ class Trainer {
     prune_checkpoints(out(), options_.keep_checkpoints);
   }
 
-  ppo::Config config_;
+  config_type config_;
   Options options_;
   std::unique_ptr<ThreadPool> pool_;
   distributed::Group* group_ = &distributed::solo();
@@ -771,7 +777,7 @@ class Trainer {
 /// @return The episodes' statistics.
 /// @throws std::invalid_argument if the environments do not fit the policy.
 template <Environment Env>
-[[nodiscard]] ppo::EpisodeStats evaluate(const Policy& policy, std::vector<Env> envs, std::uint64_t episodes,
+[[nodiscard]] EpisodeStats evaluate(const Policy& policy, std::vector<Env> envs, std::uint64_t episodes,
                                          bool greedy, std::uint64_t seed = 0, std::size_t threads = 1,
                                          std::uint64_t max_steps = 100000) {
   ThreadPool pool{threads};

@@ -17,7 +17,8 @@
 // runs x maps, each with a 95 % stratified bootstrap interval (stats.hpp). Writes
 // DIR/compare.json (the aggregates and every score), DIR/marl_eval.json (per-episode
 // values in marl-eval's raw-data layout), DIR/curves.svg (learning curves: mean over
-// seeds with 95 % bootstrap bands) and DIR/table.md (also printed).
+// seeds with 95 % bootstrap bands, and the performance profiles of coverage) and
+// DIR/table.md (also printed), all through the library's train/compare.hpp.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
@@ -41,7 +42,7 @@
 #include <decpomdp/smorphi/learning.hpp>
 #include <decpomdp/smorphi/planners.hpp>
 #include <decpomdp/smorphi/world.hpp>
-#include <decpomdp/stats.hpp>
+#include <decpomdp/train/compare.hpp>
 #include <decpomdp/train/curves.hpp>
 #include <decpomdp/train/interrupt.hpp>
 
@@ -159,63 +160,6 @@ double metric_of(const sm::EpisodeResult& e, const std::string& metric) {
   return e.total_return;
 }
 
-// Scores [map][run] of a metric: each run's mean over its episodes on that map.
-decpomdp::stats::ScoreTable scores(const Row& row, const std::string& metric) {
-  const std::size_t maps = row.episodes.front().size();
-  decpomdp::stats::ScoreTable table(maps);
-  for (std::size_t m = 0; m < maps; ++m) {
-    for (const auto& run : row.episodes) {
-      double sum = 0.0;
-      for (const sm::EpisodeResult& e : run[m]) sum += metric_of(e, metric);
-      table[m].push_back(sum / static_cast<double>(run[m].size()));
-    }
-  }
-  return table;
-}
-
-// Running mean over the last `window` points, so that noisy per-iteration returns read as a curve.
-std::vector<double> running_mean(const std::vector<double>& v, std::size_t window) {
-  std::vector<double> out(v.size());
-  double sum = 0.0;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    sum += v[i];
-    if (i >= window) sum -= v[i - window];
-    out[i] = sum / static_cast<double>(std::min(i + 1, window));
-  }
-  return out;
-}
-
-// One learning curve per algorithm: the mean over seeds at the timesteps all seeds logged,
-// with a 95 % bootstrap band over the seeds.
-decpomdp::train::Curve seed_band(const std::string& label, const std::vector<fs::path>& runs,
-                                 const std::string& column, std::size_t smoothing) {
-  std::vector<decpomdp::train::Curve> per_seed;
-  for (const fs::path& dir : runs) {
-    decpomdp::train::Curve c = decpomdp::train::progress_column(dir / "progress.csv", column);
-    c.y = running_mean(c.y, smoothing);
-    per_seed.push_back(std::move(c));
-  }
-  decpomdp::train::Curve band;
-  band.label = label;
-  const decpomdp::train::Curve& first = per_seed.front();
-  for (std::size_t i = 0; i < first.x.size(); ++i) {
-    decpomdp::stats::ScoreTable values(1);
-    for (const decpomdp::train::Curve& c : per_seed) {
-      const auto at = std::find(c.x.begin(), c.x.end(), first.x[i]);
-      if (at == c.x.end()) break;
-      values[0].push_back(c.y[static_cast<std::size_t>(at - c.x.begin())]);
-    }
-    if (values[0].size() != per_seed.size()) continue;
-    const decpomdp::stats::Estimate e = decpomdp::stats::stratified_bootstrap(
-        values, decpomdp::stats::mean, 0.95, 2000, i);
-    band.x.push_back(first.x[i]);
-    band.y.push_back(e.value);
-    band.low.push_back(e.interval.low);
-    band.high.push_back(e.interval.high);
-  }
-  return band;
-}
-
 // The jobs that rank @p rank of @p ranks takes of @p count: every ranks-th from its own.
 std::vector<std::size_t> share_of(std::size_t rank, std::size_t ranks, std::size_t count) {
   std::vector<std::size_t> jobs;
@@ -260,16 +204,6 @@ void unpack_episodes(const std::string& bytes, std::vector<Row>& rows, std::size
 
 // "test-13_1" for test/13_1.map: the task's name in the JSON files.
 std::string task_name(const fs::path& map) { return map.parent_path().filename().string() + "-" + map.stem().string(); }
-
-std::string format_estimate(const decpomdp::stats::Estimate& e) {
-  char text[96];
-  std::snprintf(text, sizeof text, "%.2f [%.2f, %.2f]", e.value, e.interval.low, e.interval.high);
-  return text;
-}
-
-nlohmann::json estimate_json(const decpomdp::stats::Estimate& e) {
-  return {{"value", e.value}, {"ci95", {e.interval.low, e.interval.high}}};
-}
 
 void run_compare(CompareOptions o) {
   if (o.out.empty()) throw UsageError("--out is required");
@@ -396,83 +330,54 @@ void run_compare(CompareOptions o) {
     for (std::size_t r = 0; r < o.seeds; ++r) rows[a].timesteps.push_back(trained[a * o.seeds + r].timesteps);
   }
 
-  // Aggregates, marl-eval data, table.
+  // Aggregates, marl-eval data, table (train/compare.hpp).
   const std::vector<std::string> metrics{"success", "coverage", "steps", "return"};
-  nlohmann::ordered_json summary;
-  summary["size"] = o.train.size;
-  summary["agents"] = o.train.agents;
-  summary["eval_maps"] = nlohmann::json::array();
-  for (const NamedMap& m : test_maps) summary["eval_maps"].push_back(m.name);
-  summary["episodes_per_map"] = o.episodes;
-  summary["eval_seeds"] = {o.eval_seed, o.eval_seed + o.seeds - 1};
-  summary["policy"] = o.policy;
-  summary["confidence"] = 0.95;
-  summary["rows"] = nlohmann::json::array();
-  nlohmann::ordered_json marl;
-  std::ostringstream table;
-  table << "| | runs | success % (mean [95 % CI]) | IQM | coverage % | IQM | steps | IQM | return | IQM | success rate |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  decpomdp::train::Comparison comparison;
+  comparison.environment = "smorphi";
+  comparison.metrics = {{"success", "success %"}, {"coverage", "coverage %"}, {"steps", "steps"}, {"return", "return"}};
+  for (const NamedMap& m : test_maps) comparison.tasks.push_back(m.name);
   for (const Row& row : rows) {
-    nlohmann::ordered_json j;
-    j["name"] = row.name;
-    j["kind"] = row.learned ? "learned" : "baseline";
-    j["runs"] = o.seeds;
-    if (row.learned) j["timesteps"] = row.timesteps;
-    table << "| " << row.name << " | " << o.seeds;
-    for (const std::string& metric : metrics) {
-      const decpomdp::stats::ScoreTable s = scores(row, metric);
-      const decpomdp::stats::Aggregate a = decpomdp::stats::aggregate(s);
-      j[metric] = {{"mean", estimate_json(a.mean)}, {"iqm", estimate_json(a.iqm)}, {"scores_by_map", s}};
-      table << " | " << format_estimate(a.mean) << " | " << format_estimate(a.iqm);
-    }
-    double successes = 0, episodes = 0;
+    decpomdp::train::ComparisonRow& r = comparison.rows.emplace_back();
+    r.name = row.name;
+    r.learned = row.learned;
+    r.timesteps = row.timesteps;
     for (const auto& run : row.episodes) {
-      for (const auto& map : run) {
-        for (const sm::EpisodeResult& e : map) {
-          successes += e.terminated ? 1 : 0;
-          episodes += 1;
+      auto& tasks = r.episodes.emplace_back();
+      for (const std::vector<sm::EpisodeResult>& map : run) {
+        auto& values = tasks.emplace_back(metrics.size());
+        for (std::size_t k = 0; k < metrics.size(); ++k) {
+          for (const sm::EpisodeResult& e : map) values[k].push_back(metric_of(e, metrics[k]));
         }
-      }
-    }
-    j["success_rate"] = successes / episodes;
-    char success[32];
-    std::snprintf(success, sizeof success, "%.3f", successes / episodes);
-    table << " | " << success << " |\n";
-    summary["rows"].push_back(std::move(j));
-
-    for (std::size_t m = 0; m < test_maps.size(); ++m) {
-      for (std::size_t r = 0; r < o.seeds; ++r) {
-        nlohmann::ordered_json values;
-        values["step_count"] = row.learned ? row.timesteps[r] : 0;
-        for (const std::string& metric : metrics) {
-          nlohmann::json list = nlohmann::json::array();
-          for (const sm::EpisodeResult& e : row.episodes[r][m]) list.push_back(metric_of(e, metric));
-          values[metric == "return" ? "episode_return" : metric] = list;
-        }
-        nlohmann::ordered_json run;
-        run["step_0"] = values;
-        values.erase("step_count");
-        run["absolute_metrics"] = values;
-        marl["smorphi"][test_maps[m].name][row.name]["run_" + std::to_string(r + 1)] = run;
       }
     }
   }
+  nlohmann::ordered_json summary;
+  summary["size"] = o.train.size;
+  summary["agents"] = o.train.agents;
+  summary["eval_maps"] = comparison.tasks;
+  summary["episodes_per_map"] = o.episodes;
+  summary["eval_seeds"] = {o.eval_seed, o.eval_seed + o.seeds - 1};
+  summary["policy"] = o.policy;
+  summary["confidence"] = comparison.confidence;
+  summary["rows"] = decpomdp::train::comparison_rows_json(comparison);
+  const std::string table = decpomdp::train::comparison_table(comparison);
   fs::create_directories(out);
   decpomdp::io::write_text_atomically(out / "compare.json", summary.dump(2) + "\n");
-  decpomdp::io::write_text_atomically(out / "marl_eval.json", marl.dump() + "\n");
-  decpomdp::io::write_text_atomically(out / "table.md", table.str());
+  decpomdp::io::write_text_atomically(out / "marl_eval.json", decpomdp::train::marl_eval_json(comparison).dump() + "\n");
+  decpomdp::io::write_text_atomically(out / "table.md", table);
 
   std::vector<decpomdp::train::Curve> returns, coverage;
   for (std::size_t a = 0; a < o.algos.size(); ++a) {
     std::vector<fs::path> dirs;
     for (std::size_t r = 0; r < o.seeds; ++r) dirs.emplace_back(runs[a * o.seeds + r].out);
-    returns.push_back(seed_band(o.algos[a], dirs, "mean_return", 10));
-    coverage.push_back(seed_band(o.algos[a], dirs, "eval_sampled_mean_coverage", 1));
+    returns.push_back(decpomdp::train::seed_band(o.algos[a], dirs, "mean_return", 10));
+    coverage.push_back(decpomdp::train::seed_band(o.algos[a], dirs, "eval_sampled_mean_coverage", 1));
   }
   decpomdp::train::write_charts_svg(out / "curves.svg",
                                     {{"training return (10-iteration mean)", "timesteps", returns},
-                                     {"coverage % on the training maps (evaluation)", "timesteps", coverage}});
-  std::cout << table.str() << "files: " << (out / "compare.json").string() << ", " << (out / "marl_eval.json").string()
+                                     {"coverage % on the training maps (evaluation)", "timesteps", coverage},
+                                     decpomdp::train::profile_chart(comparison, 1)});
+  std::cout << table << "files: " << (out / "compare.json").string() << ", " << (out / "marl_eval.json").string()
             << ", " << (out / "curves.svg").string() << ", " << (out / "table.md").string() << "\n";
 }
 
