@@ -68,6 +68,18 @@ decpomdp_add_program_test(example:dpomdp:solve_two_step
   COMMAND ${_dpomdp} solve ${PROJECT_SOURCE_DIR}/tests/model/data/two_step.dpomdp --horizon 2
   EXPECT "value: 8.000000\noptimal: yes\n.*policy of agent 0:\nB\n  in-2A -> [AB]\n  in-2B -> B\n")
 
+# Value decomposition on the two-step game, trained as in the QMIX paper (uniform
+# exploration, feed-forward agents): QMIX's greedy policy is optimal, VDN's earns 7.
+set(_two_step ${PROJECT_SOURCE_DIR}/tests/model/data/two_step.dpomdp)
+set(_two_step_flags --horizon 2 --steps 24000 --set epsilon_start=1 --set epsilon_finish=1 --set recurrent=0 --set steps=2)
+decpomdp_add_program_test(example:dpomdp:train_qmix_two_step
+  COMMAND ${_dpomdp} train ${_two_step} --algo qmix ${_two_step_flags}
+  EXPECT "algorithm: qmix\n.*value: 8.000000\noptimum: 8.000000\ngap: 0.000000\n")
+decpomdp_add_program_test(example:dpomdp:compare_value_two_step
+  COMMAND ${_dpomdp} compare ${_two_step} --algos qmix,vdn --seeds 3 ${_two_step_flags}
+    --out ${CMAKE_CURRENT_BINARY_DIR}/compare_two_step
+  EXPECT "\\| qmix \\| 3 \\| 8.00 \\[8.00, 8.00\\] \\|[^\n]*\n\\| vdn \\| 3 \\| 7.00 \\[7.00, 7.00\\] \\|[^\n]*\n\\| optimum \\| 3 \\| 8.00 ")
+
 # Comparing algorithms over seeds: one row per algorithm with intervals, the optimum as a
 # row of its own, and the files of the comparison.
 decpomdp_add_program_test(example:dpomdp:compare
@@ -75,8 +87,8 @@ decpomdp_add_program_test(example:dpomdp:compare
     --out ${CMAKE_CURRENT_BINARY_DIR}/compare_run
   EXPECT "\\| mappo \\| 2 \\| -[0-9.]+ \\[-[0-9.]+, -[0-9.]+\\] \\|[^\n]*\n\\| ippo \\| 2 \\|[^\n]*\n\\| optimum \\| 2 \\| -4.00 \\[-4.00, -4.00\\] \\| -4.00 \\[-4.00, -4.00\\] \\| 100.00 [^\n]*\noptimum: -4.000000\nfiles: [^\n]*compare.json, [^\n]*marl_eval.json, [^\n]*curves.svg, [^\n]*table.md\n")
 decpomdp_add_program_test(example:dpomdp:error_compare_algo EXPECT_FAILURE
-  COMMAND ${_dpomdp} compare ${_tiger} --horizon 2 --algos mappo,qmix --out ${CMAKE_CURRENT_BINARY_DIR}/compare_bad
-  EXPECT "^dpomdp: [^\n]*qmix[^\n]*\n$")
+  COMMAND ${_dpomdp} compare ${_tiger} --horizon 2 --algos mappo,qtran --out ${CMAKE_CURRENT_BINARY_DIR}/compare_bad
+  EXPECT "^dpomdp: [^\n]*qtran[^\n]*\n$")
 decpomdp_add_program_test(example:dpomdp:error_train_set EXPECT_FAILURE
   COMMAND ${_dpomdp} train ${_tiger} --horizon 2 --set learning_rate=1
   EXPECT "^dpomdp: --set learning_rate=1: unknown field 'learning_rate'\n$")

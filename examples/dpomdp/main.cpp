@@ -7,7 +7,7 @@
 // solve --method exact stops after --max-evaluations best-response computations (default
 // 10^6, 0: no limit) and then says that optimality is not proven and prints an upper bound.
 //   dpomdp evaluate FILE --policy POLICY.json --horizon H [--discount G] [--json]
-//   dpomdp train FILE --horizon H [--algo mappo|ippo] [--memory last|history] [--steps N] [--seed S] [--threads T]
+//   dpomdp train FILE --horizon H [--algo mappo|ippo|vdn|qmix] [--memory last|history] [--steps N] [--seed S] [--threads T]
 //                [--preset NAME] [--set FIELD=VALUE]... [--discount G] [--out DIR]
 //                [--no-optimum] [--json]
 //   dpomdp compare FILE --horizon H [--algos mappo,ippo] [--seeds K] --out DIR [the flags of train but
@@ -316,10 +316,10 @@ int main(int argc, char** argv) {
   dpomdp_train::TrainArgs train_args;
   double train_discount = 1.0;
   CLI::App* train_cmd =
-      app.add_subcommand("train", "Train MAPPO or IPPO on the sampled problem; print the greedy policy's exact value and the optimum");
+      app.add_subcommand("train", "Train MAPPO, IPPO, VDN or QMIX on the sampled problem; print the greedy policy's exact value and the optimum");
   CLI::Option* train_discount_opt = add_run_flags(train_cmd, train_args, train_discount);
-  train_cmd->add_option("--algo", train_args.algo, "mappo or ippo")
-      ->check(CLI::IsMember({"mappo", "ippo"}))
+  train_cmd->add_option("--algo", train_args.algo, "mappo, ippo, vdn or qmix")
+      ->check(CLI::IsMember({"mappo", "ippo", "vdn", "qmix"}))
       ->capture_default_str();
   train_cmd->add_option("--seed", train_args.seed, "Run seed")->capture_default_str()->check(decpomdp_tools::whole_number(false));
   train_cmd->add_option("--out", train_args.out, "Run folder for config.json, progress.csv, policy.ckpt (default: none)");
@@ -331,9 +331,9 @@ int main(int argc, char** argv) {
   CLI::App* compare_cmd = app.add_subcommand(
       "compare", "Train algorithms with seeds 1..K; table of the greedy policies' exact values with intervals, and the optimum");
   CLI::Option* compare_discount_opt = add_run_flags(compare_cmd, compare_args.train, compare_discount);
-  compare_cmd->add_option("--algos", compare_args.algos, "Comma-separated algorithms (mappo, ippo)")
+  compare_cmd->add_option("--algos", compare_args.algos, "Comma-separated algorithms (mappo, ippo, vdn, qmix)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"mappo", "ippo"}))
+      ->check(CLI::IsMember({"mappo", "ippo", "vdn", "qmix"}))
       ->default_val(std::vector<std::string>{"mappo", "ippo"});
   compare_cmd->add_option("--seeds", compare_args.seeds, "Training seeds per algorithm (1..K)")
       ->capture_default_str()

@@ -27,6 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <decpomdp/algorithms.hpp>
 #include <decpomdp/mappo.hpp>
 #include <decpomdp/train/compare.hpp>
 #include <decpomdp/model.hpp>
@@ -161,17 +162,27 @@ Trained train_policy(const TrainArgs& a) {
   env_options.observe_time_step = a.memory == "last";
   const dm::DecPomdpEnv env(t.model, env_options);
 
-  decpomdp::ppo::Config config = decpomdp::ppo::preset(a.preset);
-  config.gamma = t.discount;
-  for (const std::string& item : a.set) {
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos) throw std::invalid_argument("--set " + item + ": expected FIELD=VALUE");
-    try {
-      decpomdp::reflect::set_field(config, item.substr(0, eq), item.substr(eq + 1));
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("--set " + item + ": " + e.what());
+  // The algorithm's hyperparameters: PPO's preset, or the value learners' defaults; then
+  // the discount and the --set overrides.
+  const auto configure = [&]<class A>(std::type_identity<A>) {
+    typename A::config_type config;
+    if constexpr (std::is_same_v<typename A::config_type, decpomdp::ppo::Config>) {
+      config = decpomdp::ppo::preset(a.preset);
+    } else if (a.preset != "default") {
+      throw std::invalid_argument("--preset applies to mappo and ippo only, not " + a.algo);
     }
-  }
+    config.gamma = t.discount;
+    for (const std::string& item : a.set) {
+      const std::size_t eq = item.find('=');
+      if (eq == std::string::npos) throw std::invalid_argument("--set " + item + ": expected FIELD=VALUE");
+      try {
+        decpomdp::reflect::set_field(config, item.substr(0, eq), item.substr(eq + 1));
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("--set " + item + ": " + e.what());
+      }
+    }
+    return config;
+  };
   decpomdp::train::Options options;
   options.seed = a.seed;
   options.threads = a.threads;
@@ -181,9 +192,14 @@ Trained train_policy(const TrainArgs& a) {
   options.eval_interval = 0;
 
   const auto run = [&]<class E>(const E& e) {
-    decpomdp::with_algorithm(a.algo, [&]<class A>(std::type_identity<A>) {
+    decpomdp::with_any_algorithm(a.algo, [&]<class A>(std::type_identity<A> algorithm) {
+      const auto config = configure(algorithm);
       decpomdp::train::Trainer<E, A> trainer(std::vector<E>(config.num_envs, e), {}, config, options);
-      trainer.spread_over(program::Processes::group());
+      if constexpr (decpomdp::SpreadsOver<A>) {
+        trainer.spread_over(program::Processes::group());
+      } else if (program::Processes::group().size() > 1) {
+        throw std::invalid_argument(a.algo + " runs in one process only (start it without mpirun)");
+      }
       t.summary = trainer.run(decpomdp::Budget{a.steps});
       t.learned = extract(trainer.policy(), e);
     });

@@ -12,8 +12,8 @@ if(TARGET smorphi)
     COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DMAPS=${_maps} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/compare
       -P ${CMAKE_CURRENT_SOURCE_DIR}/compare.cmake)
   decpomdp_add_program_test(smorphi:compare_bad_algo EXPECT_FAILURE
-    COMMAND ${_smorphi} compare --size 13 --algos mappo,qmix --out ${CMAKE_CURRENT_BINARY_DIR}/bad
-    EXPECT "^smorphi: error: --algos: unknown algorithm 'qmix' \\(known: mappo, ippo\\)\n$")
+    COMMAND ${_smorphi} compare --size 13 --algos mappo,qtran --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --algos: unknown algorithm 'qtran' \\(known: mappo, ippo, vdn, qmix\\)\n$")
   decpomdp_add_program_test(smorphi:eval_needs_a_controller EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
     EXPECT "^smorphi: error: --planner or --policy is required\n$")

@@ -170,6 +170,35 @@ if(NOT _rounds EQUAL 2 OR NOT EXISTS ${_imitated}/policy-best.ckpt)
   message(FATAL_ERROR "config.json records ${_rounds} imitation rounds, or policy-best.ckpt is missing")
 endif()
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_imitated}/policy.ckpt)
+# Value decomposition: QMIX trains (its columns in progress.csv, gradient steps taken once
+# the buffer holds a batch), resumes, and its greedy-only policy evaluates with no flag;
+# --imitate and --preset are PPO's and are refused for it.
+set(_qmix ${WORK}/qmix)
+set(_qmix_flags train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 20 --eval-interval 2 --eval-episodes 1
+  --generated --mask --algo qmix --set num_envs=2 --set steps=10 --set batch_episodes=2 --set buffer_episodes=4
+  --set hidden=8 --set recurrent=8 --set mixing_embed=4 --set hypernet_hidden=4 --quiet --out ${_qmix})
+run(${_qmix_flags} --steps 120)
+run(${_qmix_flags} --steps 200 --resume ${_qmix})
+file(STRINGS ${_qmix}/progress.csv _rows)
+list(GET _rows 0 _header)
+list(GET _rows 10 _last)
+if(NOT _header MATCHES ",loss,q_taken,target,grad_norm,epsilon,buffer," OR NOT _last MATCHES "^10,200,10,")
+  message(FATAL_ERROR "qmix progress.csv: ${_rows}")
+endif()
+file(READ ${_qmix}/config.json _config)
+string(JSON _algo GET "${_config}" algorithm)
+string(JSON _buffer GET "${_config}" config buffer_episodes)
+if(NOT _algo STREQUAL "qmix" OR NOT _buffer EQUAL 4)
+  message(FATAL_ERROR "qmix config.json: ${_config}")
+endif()
+run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 20 --policy ${_qmix}/policy.ckpt --json)
+foreach(_ppo_only IN ITEMS "--imitate;2" "--preset;default")
+  execute_process(COMMAND ${SMORPHI} train --size 13 --algo vdn ${_ppo_only} --out ${WORK}/vdn_refused
+    OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
+  if(NOT _rc EQUAL 1 OR NOT _e MATCHES "mappo and ippo only, not vdn")
+    message(FATAL_ERROR "smorphi train --algo vdn ${_ppo_only} was not refused (${_rc}): ${_o}${_e}")
+  endif()
+endforeach()
 # Another shape set (--shapes): recorded in config.json and in the policy, whose eval needs
 # no flag; fixed robots of any of its shapes; another set given with the policy is refused,
 # naming the shapes.

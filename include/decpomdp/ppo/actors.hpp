@@ -7,6 +7,9 @@
 /// with every action at or beyond the agent's own action count removed, so agents with
 /// fewer actions than the policy's output width never choose a missing action.
 ///
+/// Greedy-only actors (set_greedy_only(), value-based learners whose outputs are utilities,
+/// not logits) take the highest allowed output even when asked to sample.
+///
 /// A recurrent actor (a network with a GRU) carries a state per row from one act() call to
 /// the next inside its ActWorkspace: row r's state is what row r saw before. begin_episode()
 /// marks every row as starting an episode (its state entering the next step is zero).
@@ -102,6 +105,13 @@ class Actors {
   /// @param agent The agent.
   /// @return Its group index.
   [[nodiscard]] std::size_t group_of(std::size_t agent) const noexcept { return share_ ? 0 : agent; }
+  /// @brief Whether the actors always take their highest allowed output (their outputs are
+  /// utilities, not the logits of a distribution to sample).
+  /// @return true for greedy-only actors.
+  [[nodiscard]] bool greedy_only() const noexcept { return greedy_only_; }
+  /// @brief Makes the actors greedy-only (or not); saved with them.
+  /// @param on Greedy-only.
+  void set_greedy_only(bool on) noexcept { greedy_only_ = on; }
   /// @brief Width of the actors' GRU state.
   /// @return 0 for feed-forward actors.
   [[nodiscard]] std::size_t recurrent() const noexcept { return nets_.front().spec.recurrent; }
@@ -195,7 +205,7 @@ class Actors {
     for (std::size_t r = 0; r < rows; ++r) {
       effective_mask(r % spaces_.agents, masks.empty() ? masks : masks.subspan(r * width, width), ws.mask);
       const std::span<const float> z(ws.logits.col(static_cast<Eigen::Index>(r)).data(), width);
-      if (greedy) {
+      if (greedy || greedy_only_) {
         actions[r] = nn::greedy<float>(z, ws.mask);
       } else {
         nn::masked_log_softmax<float>(z, ws.mask, ws.log_probs);
@@ -233,19 +243,21 @@ class Actors {
     ws.logits.col(0) = out.col(0);
     effective_mask(agent, mask, ws.mask);
     const std::span<const float> z(ws.logits.col(0).data(), width);
-    if (greedy) return nn::greedy<float>(z, ws.mask);
+    if (greedy || greedy_only_) return nn::greedy<float>(z, ws.mask);
     nn::masked_log_softmax<float>(z, ws.mask, ws.log_probs);
     return nn::sample<float>(ws.log_probs, ws.mask, rng);
   }
 
   /// @brief Stores the actors under "policy/": "policy/meta" (JSON: spaces, sharing,
-  /// agent id) and each network as "policy/actor/<g>".
+  /// agent id, and `"greedy_only": true` for greedy-only actors) and each network as
+  /// "policy/actor/<g>".
   /// @param archive The archive.
   void save(nn::Archive& archive) const {
-    const nlohmann::json meta = {{"spaces", to_json(spaces_)},
-                                 {"share_parameters", share_},
-                                 {"agent_id", agent_id_},
-                                 {"groups", groups()}};
+    nlohmann::json meta = {{"spaces", to_json(spaces_)},
+                           {"share_parameters", share_},
+                           {"agent_id", agent_id_},
+                           {"groups", groups()}};
+    if (greedy_only_) meta["greedy_only"] = true;  // absent otherwise: files stay as they were
     archive.put_text("policy/meta", meta.dump());
     for (std::size_t g = 0; g < groups(); ++g) nn::save(archive, "policy/actor/" + std::to_string(g), nets_[g]);
   }
@@ -264,7 +276,9 @@ class Actors {
       const std::size_t groups = share ? 1 : spaces.agents;
       std::vector<nn::Mlp<float>> nets;
       for (std::size_t g = 0; g < groups; ++g) nets.push_back(nn::load_mlp(archive, "policy/actor/" + std::to_string(g)));
-      return Actors(spaces, share, id, std::move(nets));
+      Actors actors(spaces, share, id, std::move(nets));
+      actors.set_greedy_only(meta.value("greedy_only", false));
+      return actors;
     } catch (const nlohmann::json::exception& e) {
       archive.fail(std::string("section 'policy/meta': ") + e.what());
     } catch (const std::invalid_argument& e) {
@@ -322,6 +336,7 @@ class Actors {
   Spaces spaces_;
   bool share_ = true;
   bool agent_id_ = false;
+  bool greedy_only_ = false;
   std::vector<nn::Mlp<float>> nets_;
 };
 

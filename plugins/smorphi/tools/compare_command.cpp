@@ -210,7 +210,9 @@ void run_compare(CompareOptions o) {
   if (o.seeds == 0) throw UsageError("--seeds must be at least 1");
   if (o.episodes == 0) throw UsageError("--episodes must be at least 1");
   for (const std::string& a : o.algos) {
-    if (a != "mappo" && a != "ippo") throw UsageError("--algos: unknown algorithm '" + a + "' (known: mappo, ippo)");
+    if (a != "mappo" && a != "ippo" && a != "vdn" && a != "qmix") {
+      throw UsageError("--algos: unknown algorithm '" + a + "' (known: mappo, ippo, vdn, qmix)");
+    }
   }
   for (const std::string& b : o.baselines) static_cast<void>(baseline(b));
   const fs::path out = o.out;

@@ -1,4 +1,4 @@
-// smorphi train [--map FILE | --size 13|16|18|20 [--generated]] [--agents N] [--algo mappo|ippo]
+// smorphi train [--map FILE | --size 13|16|18|20 [--generated]] [--agents N] [--algo mappo|ippo|vdn|qmix]
 //               [--preset NAME] [--set FIELD=VALUE]... [--steps N] [--threads T] [--seed S]
 //               [world flags] [--imitate ROUNDS [--imitate-episodes E] [--imitate-epochs K] [--imitate-replay R]]
 //               [--time-limit S] --out DIR [--resume DIR | --overwrite]
@@ -29,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <decpomdp/algorithms.hpp>
 #include <decpomdp/mappo.hpp>
 #include <decpomdp/smorphi/imitation.hpp>
 #include <decpomdp/smorphi/learning.hpp>
@@ -68,12 +69,19 @@ std::shared_ptr<const sm::MapData> analysed(const fs::path& p, const sm::ShapeSe
   return std::make_shared<const sm::MapData>(sm::load_map(p), shapes);
 }
 
-decpomdp::ppo::Config training_config(const TrainOptions& o) {
-  decpomdp::ppo::Config config;
-  try {
-    config = sm::training_preset(o.preset);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--preset: ") + e.what());
+// The hyperparameters of algorithm A: PPO's from --preset, VDN's and QMIX's the library's
+// defaults (--preset applies to PPO only); then the --set overrides.
+template <class A>
+typename A::config_type training_config(const TrainOptions& o) {
+  typename A::config_type config;
+  if constexpr (std::is_same_v<typename A::config_type, decpomdp::ppo::Config>) {
+    try {
+      config = sm::training_preset(o.preset);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--preset: ") + e.what());
+    }
+  } else if (o.preset != TrainOptions{}.preset) {
+    throw UsageError("--preset applies to mappo and ippo only, not " + o.algo);
   }
   for (const std::string& item : o.set) {
     const std::size_t eq = item.find('=');
@@ -184,7 +192,9 @@ void check_same_world(const TrainOptions& o) {
 nlohmann::json run_description(const TrainOptions& o) {
   return {{"algorithm", o.algo},
           {"seed", o.seed},
-          {"config", decpomdp::reflect::to_json(training_config(o))},
+          {"config", decpomdp::with_any_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
+             return decpomdp::reflect::to_json(training_config<A>(o));
+           })},
           {"smorphi", world_section(o)}};
 }
 
@@ -208,7 +218,9 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
     worlds.push_back(sm::make_world(analysed(p, o.shapes), world_config(o)));
   }
 
-  const decpomdp::ppo::Config config = training_config(o);
+  if (o.imitate > 0 && o.algo != "mappo" && o.algo != "ippo") {
+    throw UsageError("--imitate trains a PPO actor: it works with mappo and ippo only, not " + o.algo);
+  }
   decpomdp::train::Options options;
   options.seed = o.seed;
   options.threads = o.threads;
@@ -220,10 +232,15 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
 
   const fs::path dir = o.out;
   TrainResult result;
-  decpomdp::with_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
+  decpomdp::with_any_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
+    const typename A::config_type config = training_config<A>(o);
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
                                                    evaluation_worlds, config, options);
-    trainer.spread_over(group);
+    if constexpr (decpomdp::SpreadsOver<A>) {
+      trainer.spread_over(group);
+    } else if (group.size() > 1) {
+      throw UsageError(o.algo + " runs in one process only (start it without mpirun)");
+    }
     trainer.describe_environment(world_options_json(o));
     // policy-best.ckpt: the best sampled coverage, the sampled return breaking ties.
     trainer.rank_evaluations_by([](const decpomdp::train::EvaluationResult& e, const decpomdp::train::EvaluationResult& best) {
@@ -240,14 +257,19 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
       check_same_world(o);
       trainer.resume(o.resume);
     } else if (o.imitate > 0) {
-      imitate_greedy(o, worlds, trainer, writer);
+      if constexpr (decpomdp::StartsFromActors<A>) imitate_greedy(o, worlds, trainer, writer);
       if (!evaluation_worlds.empty()) trainer.record_evaluation();  // the imitated policy is a candidate too
     }
     // With a time limit, train in slices of ten iterations and stop after the first slice
     // that ends past the limit (the run is then reproducible only up to where it stopped).
     decpomdp::train::Summary summary;
     const auto start = std::chrono::steady_clock::now();
-    const std::uint64_t slice = 10 * decpomdp::ppo::rollout_length(config) * config.num_envs;
+    std::uint64_t slice = 10 * config.num_envs;  // ten iterations' steps
+    if constexpr (std::is_same_v<typename A::config_type, decpomdp::ppo::Config>) {
+      slice *= decpomdp::ppo::rollout_length(config);
+    } else {
+      slice *= config.steps;
+    }
     for (std::uint64_t target = o.time_limit > 0 ? slice : o.steps;; target += slice) {
       summary = trainer.run(decpomdp::Budget{std::min(target, o.steps)});
       double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -308,7 +330,7 @@ void add_imitation_flags(CLI::App& c, TrainOptions& o) {
 
 void add_train_command(CLI::App& app) {
   auto o = std::make_shared<TrainOptions>();
-  CLI::App* c = app.add_subcommand("train", "Train a team with MAPPO or IPPO on the training maps of a size");
+  CLI::App* c = app.add_subcommand("train", "Train a team with MAPPO, IPPO, VDN or QMIX on the training maps of a size");
   auto* map = c->add_option("--map", o->map, "Train on this map only");
   c->add_option("--size", o->size, "Train on the shipped training maps of this size")
       ->check(CLI::IsMember({13, 16, 18, 20}))
@@ -321,7 +343,9 @@ void add_train_command(CLI::App& app) {
   c->add_option("--maps-dir", o->maps_dir, "Folder of the shipped maps (train/, test/, validation/, compare/)")
       ->capture_default_str();
   c->add_option("--agents", o->agents, "Number of robots")->capture_default_str()->check(CLI::Range(1, 64));
-  c->add_option("--algo", o->algo, "mappo or ippo")->check(CLI::IsMember({"mappo", "ippo"}))->capture_default_str();
+  c->add_option("--algo", o->algo, "mappo, ippo, vdn or qmix")
+      ->check(CLI::IsMember({"mappo", "ippo", "vdn", "qmix"}))
+      ->capture_default_str();
   c->add_option("--preset", o->preset, "Hyperparameters: coverage, default or paper_table2")->capture_default_str();
   c->add_option("--set", o->set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
   c->add_option("--steps", o->steps, "Training budget in joint steps")->capture_default_str()->check(whole_number(false));
