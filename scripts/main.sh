@@ -47,7 +47,7 @@ elif [[ $seed == 1 && $steps == 3000000 ]]; then  # the shipped policy's run (po
   if cmp -s "$run/policy.ckpt" "$shipped"; then
     echo "main: $run/policy.ckpt is byte for byte the shipped $shipped"
   else
-    echo "main: $run/policy.ckpt differs from the shipped $shipped: another build level or compiler (README, *Results that reproduce*)"
+    echo "main: $run/policy.ckpt differs from the shipped $shipped: another build level, compiler or machine (README, *Results that reproduce*)"
   fi
 fi
 
