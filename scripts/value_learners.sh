@@ -3,7 +3,7 @@
 # fresh generated map every episode, the knowledge mask, the next-step plan and shared
 # shapes), SEEDS seeds (default 1) of STEPS joint steps each (default 200000). The value
 # learners get 128 steps per environment and iteration, 16 episodes per gradient step and a
-# buffer of 200 episodes (a Smorphi frame of two robots is about 25 KB); PPO its coverage
+# buffer of 200 episodes (a Smorphi frame of two robots is about 6 KB); PPO its coverage
 # preset. Each run is evaluated on 20 freshly generated maps no run has seen (seeds 1001 to
 # 1020) and on the validation maps, 20 episodes per map, beside the greedy planner, through
 # `smorphi compare` (two calls: the value learners' --set fields are not PPO's), which reuses
