@@ -410,12 +410,8 @@ class ValueDecomposition {
     }
     ep.rewards.push_back(static_cast<float>(reward / static_cast<double>(n)));
     const StepOutcome outcome = envs.outcomes()[e];
-    if (outcome.done()) {
-      append_frame(envs, e, true);
-      ep.terminated = outcome.terminated;
-    } else {
-      append_frame(envs, e, false);
-    }
+    append_frame(envs, e, /*final=*/outcome.done());
+    ep.terminated = outcome.terminated;
   }
 
   // Epsilon-greedy joint actions for every environment: the greedy allowed action, or with

@@ -218,9 +218,6 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
     worlds.push_back(sm::make_world(analysed(p, o.shapes), world_config(o)));
   }
 
-  if (o.imitate > 0 && o.algo != "mappo" && o.algo != "ippo") {
-    throw UsageError("--imitate trains a PPO actor: it works with mappo and ippo only, not " + o.algo);
-  }
   decpomdp::train::Options options;
   options.seed = o.seed;
   options.threads = o.threads;
@@ -233,6 +230,9 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
   const fs::path dir = o.out;
   TrainResult result;
   decpomdp::with_any_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
+    if (o.imitate > 0 && !decpomdp::StartsFromActors<A>) {
+      throw UsageError("--imitate trains a PPO actor: it works with mappo and ippo only, not " + o.algo);
+    }
     const typename A::config_type config = training_config<A>(o);
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
                                                    evaluation_worlds, config, options);
