@@ -29,6 +29,7 @@ option(DECPOMDP_NATIVE "Compile this project's programs for the build machine's 
 set(DECPOMDP_ARCH "x86-64-v3" CACHE STRING
   "Instruction level of this project's programs on x86-64 when DECPOMDP_NATIVE is off (empty: the compiler's default)")
 option(DECPOMDP_WERROR "Treat warnings in this project's programs as errors" OFF)
+option(DECPOMDP_COMPILED_NETWORKS "Compile the float networks once per program of this project (decpomdp::networks) instead of in each of its files" ON)
 set(DECPOMDP_MPI "AUTO" CACHE STRING
   "The MPI side (the decpomdp::mpi target, mpirun support in the programs and its tests): ON, OFF or AUTO (where MPI is found)")
 set(DECPOMDP_SANITIZE "" CACHE STRING "Sanitizers for this project's programs, e.g. address,undefined")
@@ -85,9 +86,8 @@ set(_decpomdp_arch "")
 if(DECPOMDP_ARCH AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set(_decpomdp_arch "${DECPOMDP_ARCH}")
 endif()
-add_library(decpomdp_program_options INTERFACE)
-target_include_directories(decpomdp_program_options INTERFACE ${PROJECT_SOURCE_DIR}/tools)  # what the programs share
-target_compile_options(decpomdp_program_options INTERFACE
+add_library(decpomdp_program_flags INTERFACE)
+target_compile_options(decpomdp_program_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   $<$<BOOL:${DECPOMDP_WERROR}>:-Werror>
   $<$<BOOL:${DECPOMDP_NATIVE}>:-march=native>
@@ -96,14 +96,27 @@ target_compile_options(decpomdp_program_options INTERFACE
   # warnings inside its own intrinsics headers as Eigen uses them.
   $<$<AND:$<BOOL:${DECPOMDP_NATIVE}>,$<CXX_COMPILER_ID:GNU>>:-Wno-maybe-uninitialized>)
 if(DECPOMDP_SANITIZE)
-  target_compile_options(decpomdp_program_options INTERFACE
+  target_compile_options(decpomdp_program_flags INTERFACE
     -fsanitize=${DECPOMDP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all
     # GCC 12 reports false maybe-uninitialized warnings in libstdc++ under the sanitizers,
     # and at -O1 with AVX-512 calls the `__Y = __Y` idiom of its own intrinsics headers
     # (as Eigen uses them) uninitialized.
     $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>
     $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
-  target_link_options(decpomdp_program_options INTERFACE -fsanitize=${DECPOMDP_SANITIZE})
+  target_link_options(decpomdp_program_flags INTERFACE -fsanitize=${DECPOMDP_SANITIZE})
+endif()
+# What every program of this project links: the flags, tools/ and the float networks
+# compiled once per program rather than in each of its files (include/decpomdp/nn/instances.hpp;
+# a fifth to a third less time for a file that trains, docs/training.md).
+add_library(decpomdp_program_options INTERFACE)
+target_include_directories(decpomdp_program_options INTERFACE ${PROJECT_SOURCE_DIR}/tools)
+target_link_libraries(decpomdp_program_options INTERFACE decpomdp_program_flags)
+if(DECPOMDP_COMPILED_NETWORKS)
+  add_library(decpomdp_networks STATIC tools/compiled_networks.cpp)
+  add_library(decpomdp::networks ALIAS decpomdp_networks)
+  target_link_libraries(decpomdp_networks PUBLIC decpomdp::decpomdp PRIVATE decpomdp_program_flags)
+  target_compile_definitions(decpomdp_networks PUBLIC DECPOMDP_COMPILED_NETWORKS)
+  target_link_libraries(decpomdp_program_options INTERFACE decpomdp_networks)
 endif()
 
 add_subdirectory(plugins/smorphi)

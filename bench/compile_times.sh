@@ -1,13 +1,18 @@
 #!/usr/bin/env bash
 # Compile time of translation units, with the build's own flags: each source is compiled
-# REPEATS times (to /dev/null, one at a time) and the median wall time is printed, as one
-# JSON object per source. Run it on a quiet machine; compare sources measured in one run.
+# REPEATS times (to /dev/null, one at a time) in both ways the library can be built, and the
+# median wall time is printed, as one JSON object per source and mode:
+#   "compiled":    as this project's programs build it, the float networks compiled once in
+#                  decpomdp::networks (-DDECPOMDP_COMPILED_NETWORKS, nn/instances.hpp);
+#   "header-only": as a user gets it, everything instantiated in the file itself.
+# The two modes alternate, so both see the same machine. Run it on a quiet machine.
 #
 #   bench/compile_times.sh [BUILD_DIR] [REPEATS] [SOURCE...]
 #
 # Default: build/release, 3 repeats, examples/custom_algorithm/custom_algorithm.cpp (a user
 # algorithm trained with the Trainer), plugins/smorphi/tools/train_command.cpp (a Smorphi
-# training program) and a file that includes only <decpomdp/mappo.hpp>.
+# training program), a file that includes only <decpomdp/mappo.hpp>, and
+# tools/compiled_networks.cpp (what the compiled mode pays once per program; one mode).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
@@ -15,7 +20,8 @@ repeats=${2:-3}
 shift 2 || shift $# || true
 sources=("$@")
 if ((${#sources[@]} == 0)); then
-  sources=(examples/custom_algorithm/custom_algorithm.cpp plugins/smorphi/tools/train_command.cpp include-only:decpomdp/mappo.hpp)
+  sources=(examples/custom_algorithm/custom_algorithm.cpp plugins/smorphi/tools/train_command.cpp
+    include-only:decpomdp/mappo.hpp tools/compiled_networks.cpp)
 fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -41,14 +47,28 @@ for source in "${sources[@]}"; do
   fi
   # Write the object and its dependency file into the scratch folder.
   cmd=$(sed -E "s# -o [^ ]+# -o $work/out.o#; s# -MF [^ ]+# -MF $work/out.d#" <<< "$cmd")
-  times=()
+  if [[ $cmd != *-DDECPOMDP_COMPILED_NETWORKS* ]]; then
+    echo "compile_times: $build does not build $source with -DDECPOMDP_COMPILED_NETWORKS" >&2
+    exit 1
+  fi
+  modes=(compiled header-only)
+  [[ $source == tools/compiled_networks.cpp ]] && modes=(compiled)
+  declare -A times=()
   for ((i = 0; i < repeats; i++)); do
-    start=$(date +%s%N)
-    (cd "$build" && eval "$cmd")
-    end=$(date +%s%N)
-    times+=("$(awk -v ns=$((end - start)) 'BEGIN {printf "%.2f", ns / 1e9}')")
+    for mode in "${modes[@]}"; do
+      run=$cmd
+      [[ $mode == header-only ]] && run=${cmd//-DDECPOMDP_COMPILED_NETWORKS/}
+      start=$(date +%s%N)
+      (cd "$build" && eval "$run")
+      end=$(date +%s%N)
+      times[$mode]+="$(awk -v ns=$((end - start)) 'BEGIN {printf "%.2f", ns / 1e9}') "
+    done
   done
-  median=$(printf '%s\n' "${times[@]}" | sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}')
-  printf '{"source":"%s","repeats":%d,"median_seconds":%.2f,"all":[%s]}\n' "$source" "$repeats" "$median" \
-    "$(IFS=,; echo "${times[*]}")"
+  for mode in "${modes[@]}"; do
+    read -ra all <<< "${times[$mode]}"
+    median=$(printf '%s\n' "${all[@]}" | sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}')
+    printf '{"source":"%s","mode":"%s","repeats":%d,"median_seconds":%.2f,"all":[%s]}\n' "$source" "$mode" "$repeats" \
+      "$median" "$(IFS=,; echo "${all[*]}")"
+  done
+  unset times
 done

@@ -1,13 +1,20 @@
 # Helpers that every test folder uses, so each folder's CMakeLists.txt stays a few lines.
 include_guard(GLOBAL)
 
-# decpomdp_add_tests(<name> SOURCES <files...> [LIBS <targets...>] [LABELS <labels...>])
+# decpomdp_add_tests(<name> SOURCES <files...> [LIBS <targets...>] [LABELS <labels...>] [HEADER_ONLY])
 # One Catch2 executable from the shared main; each TEST_CASE becomes a ctest test.
-# Label `slow` for tests that the sanitizer run skips.
+# Label `slow` for tests that the sanitizer run skips. HEADER_ONLY: the library as its users
+# get it, every network instantiated in the test's own files (not from decpomdp::networks).
 function(decpomdp_add_tests name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "HEADER_ONLY" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE decpomdp_catch_main decpomdp::decpomdp decpomdp_program_options ${ARG_LIBS})
+  if(ARG_HEADER_ONLY)
+    target_link_libraries(${name} PRIVATE decpomdp_program_flags)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+  else()
+    target_link_libraries(${name} PRIVATE decpomdp_program_options)
+  endif()
+  target_link_libraries(${name} PRIVATE decpomdp_catch_main decpomdp::decpomdp ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
     DECPOMDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     DECPOMDP_SHARED_DATA_DIR="${DECPOMDP_SHARED_DATA_DIR}")

@@ -3,7 +3,7 @@ include(Catch)
 include(DecpomdpTesting)
 
 add_library(decpomdp_catch_main OBJECT main.cpp)
-target_link_libraries(decpomdp_catch_main PUBLIC Catch2::Catch2 decpomdp_program_options)
+target_link_libraries(decpomdp_catch_main PUBLIC Catch2::Catch2 decpomdp_program_flags)
 target_compile_features(decpomdp_catch_main PUBLIC cxx_std_20)
 
 # Every folder with a CMakeLists.txt is a test suite (they mirror include/ and plugins/).

@@ -1,4 +1,5 @@
-decpomdp_add_tests(nn_tests
+# Header-only, as users get the library: the float networks are instantiated here.
+decpomdp_add_tests(nn_tests HEADER_ONLY
   SOURCES test_gradients.cpp test_adam.cpp test_categorical.cpp test_init.cpp test_serialize.cpp)
 # Replaces the global allocation functions to count them, so it is an executable of its own.
 # AddressSanitizer replaces them too (and pairs its own nothrow new with our delete), so the

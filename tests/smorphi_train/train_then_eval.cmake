@@ -24,32 +24,38 @@ if(NOT _rc EQUAL 1 OR NOT _e MATCHES "^smorphi: error: --resume: .* was trained 
   message(FATAL_ERROR "a resume with another window was not refused (${_rc}): ${_o}${_e}")
 endif()
 
-# Ctrl-C (SIGINT) saves the run and exits with status 130, the summary naming the metrics.
-find_program(_timeout timeout)
-if(_timeout)
-  execute_process(COMMAND ${_timeout} --preserve-status -s INT 4 ${SMORPHI} train --size 13 --agents 2 --seed 3
+# A signal is sent once the run has reached a given point (a file exists), never after a
+# fixed time: `signal_when(SIGNAL FILE OUT_DIR)` runs the short training run below into
+# OUT_DIR and sends SIGNAL as soon as FILE (in OUT_DIR) exists.
+find_program(_sh sh REQUIRED)
+function(signal_when signal file dir)
+  execute_process(COMMAND ${_sh} -c
+    "\"$0\" \"$@\" & pid=$!; until [ -e '${dir}/${file}' ] || ! kill -0 $pid 2>/dev/null; do sleep 0.1; done; kill -${signal} $pid 2>/dev/null; wait $pid"
+    ${SMORPHI} train --size 13 --agents 2 --seed 3
     --threads 2 --eval-interval 1 --eval-episodes 1 --set num_envs=2 --set batch_size=256 --set minibatch_size=128
-    --set epochs=1 --set hidden_sizes=16 --quiet --steps 1000000000 --out ${WORK}/interrupted
+    --set epochs=1 --set hidden_sizes=16 --quiet --steps 1000000000 --out ${dir}
     OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
-  if(NOT _rc EQUAL 130 OR NOT _o MATCHES "status: interrupted\n.*last evaluation: greedy coverage [1-9][0-9]*[.][0-9]+ %.*best evaluation: sampled coverage")
-    message(FATAL_ERROR "an interrupted run: status ${_rc}, ${_o}${_e}")
-  endif()
+  set(_o "${_o}" PARENT_SCOPE)
+  set(_e "${_e}" PARENT_SCOPE)
+  set(_rc "${_rc}" PARENT_SCOPE)
+endfunction()
+
+# Ctrl-C (SIGINT) after the first evaluation saves the run and exits with status 130, the
+# summary naming the metrics.
+signal_when(INT policy-best.ckpt ${WORK}/interrupted)
+if(NOT _rc EQUAL 130 OR NOT _o MATCHES "status: interrupted\n.*last evaluation: greedy coverage [1-9][0-9]*[.][0-9]+ %.*best evaluation: sampled coverage")
+  message(FATAL_ERROR "an interrupted run: status ${_rc}, ${_o}${_e}")
 endif()
 
-# Killed outright (SIGKILL: nothing runs at exit), the run's config.json already says what
-# the world was, so a resume in another world is still refused.
-if(_timeout)
-  execute_process(COMMAND ${_timeout} -s KILL 4 ${SMORPHI} train --size 13 --agents 2 --seed 3
-    --threads 2 --eval-interval 1 --eval-episodes 1 --set num_envs=2 --set batch_size=256 --set minibatch_size=128
-    --set epochs=1 --set hidden_sizes=16 --quiet --steps 1000000000 --out ${WORK}/killed
-    OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
-  file(READ ${WORK}/killed/config.json _killed_config)
-  string(JSON _window GET "${_killed_config}" smorphi window)
-  execute_process(COMMAND ${SMORPHI} train --size 13 --agents 2 --seed 3 --threads 2 --window 5 --quiet
-    --steps 1000000000 --resume ${WORK}/killed --out ${WORK}/killed OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
-  if(NOT _window EQUAL 6 OR NOT _rc EQUAL 1 OR NOT _e MATCHES "was trained in another world \\(/window: 6 before, 5 now\\)")
-    message(FATAL_ERROR "a killed run: window ${_window} in config.json; resume with another window (${_rc}): ${_o}${_e}")
-  endif()
+# Killed outright (SIGKILL: nothing runs at exit) once config.json is written, the run's
+# config.json already says what the world was, so a resume in another world is still refused.
+signal_when(KILL config.json ${WORK}/killed)
+file(READ ${WORK}/killed/config.json _killed_config)
+string(JSON _window GET "${_killed_config}" smorphi window)
+execute_process(COMMAND ${SMORPHI} train --size 13 --agents 2 --seed 3 --threads 2 --window 5 --quiet
+  --steps 1000000000 --resume ${WORK}/killed --out ${WORK}/killed OUTPUT_VARIABLE _o ERROR_VARIABLE _e RESULT_VARIABLE _rc)
+if(NOT _window EQUAL 6 OR NOT _rc EQUAL 1 OR NOT _e MATCHES "was trained in another world \\(/window: 6 before, 5 now\\)")
+  message(FATAL_ERROR "a killed run: window ${_window} in config.json; resume with another window (${_rc}): ${_o}${_e}")
 endif()
 
 # A folder that holds a run is never trained over without --overwrite.

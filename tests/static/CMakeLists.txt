@@ -14,3 +14,12 @@ decpomdp_add_compile_fail_test(fail_reward_spec_signature SOURCE fail_reward_spe
   EXPECT "not a RewardSpec")
 decpomdp_add_compile_fail_test(fail_algorithm_without_update_type SOURCE fail_algorithm.cpp
   EXPECT "not an Algorithm: missing `using update_type")
+decpomdp_add_compile_fail_test(fail_compile_networks_order SOURCE fail_compile_networks_order.cpp
+  EXPECT "compile_networks.hpp> must come before every other decpomdp header")
+
+# The programs' float networks come from decpomdp::networks, not from each file.
+if(DECPOMDP_COMPILED_NETWORKS AND DECPOMDP_BUILD_EXAMPLES AND CMAKE_NM)
+  add_test(NAME static:networks_compiled_once
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIBRARY=$<TARGET_FILE:decpomdp_networks>
+      "-DOBJECT=$<TARGET_OBJECTS:custom_algorithm>" -P ${CMAKE_CURRENT_SOURCE_DIR}/networks_compiled_once.cmake)
+endif()

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "decpomdp/nn/gemm.hpp"
+#include "decpomdp/nn/instances.hpp"
 
 namespace decpomdp::nn {
 
@@ -102,5 +103,11 @@ double clip_by_global_norm(Vector<Scalar>& gradient, double max_norm) {
   if (max_norm > 0.0 && norm > max_norm) gradient *= static_cast<Scalar>(max_norm / (norm + 1e-6));
   return norm;
 }
+
+#ifdef DECPOMDP_NN_FLOAT_INSTANCE
+DECPOMDP_NN_FLOAT_INSTANCE void adam_step<float>(const AdamConfig&, AdamState<float>&, Vector<float>&, const Vector<float>&);
+DECPOMDP_NN_FLOAT_INSTANCE double global_norm<float>(const Vector<float>&);
+DECPOMDP_NN_FLOAT_INSTANCE double clip_by_global_norm<float>(Vector<float>&, double);
+#endif
 
 }  // namespace decpomdp::nn

@@ -15,6 +15,8 @@
 
 #include <Eigen/Core>
 
+#include "decpomdp/nn/instances.hpp"
+
 namespace decpomdp::nn {
 
 /// @brief A dynamic column-major matrix (features x batch in this library).
@@ -81,5 +83,16 @@ void gemm_add(Eigen::Ref<Matrix<Scalar>> c, const Eigen::Ref<const Matrix<Scalar
     }
   }
 }
+
+#ifdef DECPOMDP_NN_FLOAT_INSTANCE
+DECPOMDP_NN_FLOAT_INSTANCE void gemm_add<false, false, float>(Eigen::Ref<Matrix<float>>, const Eigen::Ref<const Matrix<float>>&,
+                                                              const Eigen::Ref<const Matrix<float>>&);
+DECPOMDP_NN_FLOAT_INSTANCE void gemm_add<false, true, float>(Eigen::Ref<Matrix<float>>, const Eigen::Ref<const Matrix<float>>&,
+                                                             const Eigen::Ref<const Matrix<float>>&);
+DECPOMDP_NN_FLOAT_INSTANCE void gemm_add<true, false, float>(Eigen::Ref<Matrix<float>>, const Eigen::Ref<const Matrix<float>>&,
+                                                             const Eigen::Ref<const Matrix<float>>&);
+DECPOMDP_NN_FLOAT_INSTANCE void gemm_add<true, true, float>(Eigen::Ref<Matrix<float>>, const Eigen::Ref<const Matrix<float>>&,
+                                                            const Eigen::Ref<const Matrix<float>>&);
+#endif
 
 }  // namespace decpomdp::nn

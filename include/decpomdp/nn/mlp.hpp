@@ -47,6 +47,7 @@
 #include "decpomdp/nn/activation.hpp"
 #include "decpomdp/nn/gemm.hpp"
 #include "decpomdp/nn/gru.hpp"
+#include "decpomdp/nn/instances.hpp"
 #include "decpomdp/random.hpp"
 
 namespace decpomdp::nn {
@@ -565,5 +566,16 @@ template <class Scalar>
   }
   return net;
 }
+
+#ifdef DECPOMDP_NN_FLOAT_INSTANCE
+DECPOMDP_NN_FLOAT_INSTANCE Mlp<float> make_mlp<float>(const MlpSpec&, Rng&);
+DECPOMDP_NN_FLOAT_INSTANCE Columns<float> forward<float>(const Mlp<float>&, const Eigen::Ref<const Matrix<float>>&,
+                                                         MlpWorkspace<float>&);
+DECPOMDP_NN_FLOAT_INSTANCE Columns<float> forward<float>(const Mlp<float>&, const Eigen::Ref<const Matrix<float>>&,
+                                                         MlpWorkspace<float>&, const Eigen::Ref<const Matrix<float>>&,
+                                                         std::span<const std::uint8_t>);
+DECPOMDP_NN_FLOAT_INSTANCE void backward<float>(const Mlp<float>&, const Eigen::Ref<const Matrix<float>>&,
+                                                MlpWorkspace<float>&, Vector<float>&, Matrix<float>*);
+#endif
 
 }  // namespace decpomdp::nn
