@@ -173,12 +173,10 @@ Trained train_policy(const TrainArgs& a) {
     }
     config.gamma = t.discount;
     for (const std::string& item : a.set) {
-      const std::size_t eq = item.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--set " + item + ": expected FIELD=VALUE");
       try {
-        decpomdp::reflect::set_field(config, item.substr(0, eq), item.substr(eq + 1));
+        decpomdp::reflect::apply_setting(config, item);
       } catch (const std::invalid_argument& e) {
-        throw std::invalid_argument("--set " + item + ": " + e.what());
+        throw std::invalid_argument(std::string("--set ") + e.what());
       }
     }
     return config;

@@ -278,6 +278,23 @@ void set_field(T& object, std::string_view field, std::string_view text) {
   if (!found) throw std::invalid_argument("unknown field '" + std::string(field) + "'");
 }
 
+/// @brief Sets one field from a `FIELD=VALUE` setting (the form of a `--set` flag).
+/// @tparam T A reflected struct.
+/// @param object The struct.
+/// @param setting The field's name, '=', the value as text.
+/// @throws std::invalid_argument starting with the setting: for a missing '=', an unknown
+/// field or a value that does not parse.
+template <Reflected T>
+void apply_setting(T& object, std::string_view setting) {
+  const std::size_t eq = setting.find('=');
+  if (eq == std::string_view::npos) throw std::invalid_argument(std::string(setting) + ": expected FIELD=VALUE");
+  try {
+    set_field(object, setting.substr(0, eq), setting.substr(eq + 1));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(setting) + ": " + e.what());
+  }
+}
+
 /// @brief All fields as a JSON object.
 /// @tparam T A reflected struct.
 /// @param object The struct.

@@ -67,6 +67,18 @@ TEST_CASE("Fields are set from command-line text", "[ppo][config]") {
   CHECK_THROWS_WITH(reflect::set_field(c, "share_parameters", "maybe"), Catch::Contains("true or false"));
 }
 
+TEST_CASE("A FIELD=VALUE setting sets its field or says which setting is wrong", "[ppo][config]") {
+  ppo::Config c;
+  reflect::apply_setting(c, "epochs=7");
+  reflect::apply_setting(c, "hidden_sizes=32,16");
+  CHECK(c.epochs == 7);
+  CHECK(c.hidden_sizes == std::vector<std::size_t>{32, 16});
+  CHECK_THROWS_WITH(reflect::apply_setting(c, "epochs"), "epochs: expected FIELD=VALUE");
+  CHECK_THROWS_WITH(reflect::apply_setting(c, "nope=1"), Catch::StartsWith("nope=1: unknown field 'nope'"));
+  CHECK_THROWS_WITH(reflect::apply_setting(c, "epochs=3x"), Catch::StartsWith("epochs=3x: ") && Catch::Contains("'3x'"));
+  CHECK(c.epochs == 7);
+}
+
 TEST_CASE("The paper's Table II is a named preset", "[ppo][config]") {
   const ppo::Config p = ppo::preset("paper_table2");
   CHECK(p.actor_learning_rate == 1e-5);

@@ -154,6 +154,21 @@ TEST_CASE("Loading a state written for something else is a clear error", "[ppo]"
   std::filesystem::remove(file);
 }
 
+TEST_CASE("A learner state is read all or nothing", "[ppo]") {
+  tasks::Goals env;
+  const auto learned = trained<MAPPO>(env, small(), 3, 1, 512);
+  decpomdp::nn::Archive archive("damaged");
+  learned.write_state(archive);
+  // Read after the networks, moments and generators (the last section of a feed-forward learner).
+  archive.put<std::uint64_t>("counters", std::vector<std::uint64_t>{1, 2});
+  MAPPO learner(env, small(), 3);
+  const MAPPO untouched(env, small(), 3);
+  CHECK_THROWS_WITH(learner.read_state(archive), Catch::Contains("section 'counters' holds 2 values, expected 3"));
+  CHECK(learner.iterations() == 0);
+  CHECK(same_networks(learner, untouched));
+  CHECK_FALSE(same_networks(learner, learned));
+}
+
 TEST_CASE("A VectorEnv that does not match the config is rejected", "[ppo]") {
   decpomdp::ThreadPool pool{1};
   MAPPO algo(tasks::Goals{}, small(), 1);

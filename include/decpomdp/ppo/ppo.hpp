@@ -50,6 +50,7 @@
 #include "decpomdp/ppo/config.hpp"
 #include "decpomdp/ppo/critic.hpp"
 #include "decpomdp/ppo/gae.hpp"
+#include "decpomdp/ppo/learner_state.hpp"
 #include "decpomdp/ppo/loss.hpp"
 #include "decpomdp/ppo/rollout.hpp"
 #include "decpomdp/ppo/spaces.hpp"
@@ -69,7 +70,10 @@ namespace decpomdp::ppo {
 /// `PPO<CentralisedCritic>` is MAPPO and `PPO<LocalCritic>` is IPPO (see mappo.hpp and
 /// ippo.hpp). It models decpomdp::Algorithm (algorithm.hpp), which is what train::Trainer
 /// uses for rollouts, logging, checkpoints and deployment; train() and act() run it
-/// without a Trainer.
+/// without a Trainer. Its data are the spaces, the config, the seed, the LearnerState
+/// (learner_state.hpp: networks, optimiser moments, generators, counters; what checkpoints
+/// hold) and the buffers an iteration reuses; its operations collect(), update() and the
+/// small steps they are made of.
 ///
 /// @code
 /// auto env = ring::make_env(3);
@@ -105,20 +109,20 @@ class PPO {
         config_((validate(config), std::move(config))),
         seed_(seed),
         threads_(threads),
-        actors_(make_actors(spaces_, config_, seed_)) {
+        state_(make_actors(spaces_, config_, seed_)) {
     const SeedTree root{seed_};
     Rng init = root.stream(Stream::initialisation).child("critic").rng();
     nn::MlpSpec critic_spec = network_spec(config_, Critic::input_size(spaces_, config_), 1, 1.0);
     critic_spec.recurrent = config_.critic_recurrent;
     for (std::size_t g = 0; g < groups(); ++g) {
-      critics_.push_back(nn::make_mlp<float>(critic_spec, init));
-      actor_adam_.emplace_back(actors_.net(g).parameters.size());
-      critic_adam_.emplace_back(critics_.back().parameters.size());
+      state_.critics.push_back(nn::make_mlp<float>(critic_spec, init));
+      state_.actor_adam.emplace_back(state_.actors.net(g).parameters.size());
+      state_.critic_adam.emplace_back(state_.critics.back().parameters.size());
     }
-    value_norm_.resize(groups());
+    state_.value_norm.resize(groups());
     reset_memory();
-    sampling_ = root.stream(Stream::sampling).rng();
-    shuffling_ = root.stream(Stream::shuffling).rng();
+    state_.sampling = root.stream(Stream::sampling).rng();
+    state_.shuffling = root.stream(Stream::shuffling).rng();
   }
 
   /// @brief A learner for an environment's spaces.
@@ -145,45 +149,45 @@ class PPO {
   [[nodiscard]] std::size_t groups() const noexcept { return config_.share_parameters ? 1 : spaces_.agents; }
   /// @brief The actors (the deployable policy).
   /// @return A const reference.
-  [[nodiscard]] const Actors& actors() const noexcept { return actors_; }
+  [[nodiscard]] const Actors& actors() const noexcept { return state_.actors; }
   /// @brief Replaces the actors' parameters, for example with a policy learned by imitation
   /// before reinforcement learning starts (the actor optimiser starts afresh).
   /// @param actors Actors of the same spaces, sharing and network shapes.
   /// @throws std::invalid_argument if they differ in any of these.
   void set_actors(const Actors& actors) {
-    bool same = actors.spaces() == spaces_ && actors.groups() == actors_.groups() &&
-                actors.agent_id() == actors_.agent_id();
-    for (std::size_t g = 0; same && g < actors_.groups(); ++g) same = actors.net(g).spec == actors_.net(g).spec;
+    bool same = actors.spaces() == spaces_ && actors.groups() == state_.actors.groups() &&
+                actors.agent_id() == state_.actors.agent_id();
+    for (std::size_t g = 0; same && g < actors.groups(); ++g) same = actors.net(g).spec == state_.actors.net(g).spec;
     if (!same) throw std::invalid_argument("PPO::set_actors: the actors differ in spaces, sharing or network shape");
-    actors_ = actors;
-    for (std::size_t g = 0; g < actors_.groups(); ++g) actor_adam_[g] = nn::AdamState<float>(actor_adam_[g].first_moment.size());
+    state_.actors = actors;
+    for (auto& adam : state_.actor_adam) adam = nn::AdamState<float>(adam.first_moment.size());
   }
   /// @brief One critic network.
   /// @param group Its index.
   /// @return A const reference.
-  [[nodiscard]] const nn::Mlp<float>& critic(std::size_t group) const { return critics_.at(group); }
+  [[nodiscard]] const nn::Mlp<float>& critic(std::size_t group) const { return state_.critics.at(group); }
   /// @brief One group's value normaliser.
   /// @param group Its index.
   /// @return A const reference.
-  [[nodiscard]] const ValueNormalizer& value_normalizer(std::size_t group) const { return value_norm_.at(group); }
+  [[nodiscard]] const ValueNormalizer& value_normalizer(std::size_t group) const { return state_.value_norm.at(group); }
   /// @brief Iterations completed.
   /// @return The count.
-  [[nodiscard]] std::uint64_t iterations() const noexcept { return iteration_; }
+  [[nodiscard]] std::uint64_t iterations() const noexcept { return state_.iteration; }
   /// @brief Joint environment steps collected.
   /// @return The count.
-  [[nodiscard]] std::uint64_t timesteps() const noexcept { return timesteps_; }
+  [[nodiscard]] std::uint64_t timesteps() const noexcept { return state_.timesteps; }
   /// @brief Training episodes finished.
   /// @return The count.
-  [[nodiscard]] std::uint64_t episodes() const noexcept { return episodes_; }
+  [[nodiscard]] std::uint64_t episodes() const noexcept { return state_.episodes; }
   /// @brief Forgets the recurrent networks' training states: every training environment's
   /// next step starts an episode. Call it after resetting the environments that iterate()
   /// steps (train() does); no-op for feed-forward networks.
   void reset_memory() {
     const auto columns = static_cast<Eigen::Index>(spaces_.agents * config_.num_envs);
     const auto actor = static_cast<Eigen::Index>(config_.recurrent), critic = static_cast<Eigen::Index>(config_.critic_recurrent);
-    memory_ = nn::Matrix<float>::Zero(actor, actor > 0 ? columns : 0);
-    critic_memory_ = nn::Matrix<float>::Zero(critic, critic > 0 ? columns : 0);
-    starting_.assign(recurrent() ? static_cast<std::size_t>(columns) : 0, 1);
+    state_.memory = nn::Matrix<float>::Zero(actor, actor > 0 ? columns : 0);
+    state_.critic_memory = nn::Matrix<float>::Zero(critic, critic > 0 ? columns : 0);
+    state_.starting.assign(recurrent() ? static_cast<std::size_t>(columns) : 0, 1);
   }
 
   /// @brief The options a VectorEnv for this learner needs (global states only for a
@@ -213,12 +217,12 @@ class PPO {
   void train(E& env, Budget budget, callbacks_type& callbacks) {
     ThreadPool pool{threads_};
     std::vector<E> copies(config_.num_envs, env);
-    VectorEnv<E> envs(std::move(copies), SeedTree{seed_}.stream(Stream::environments).child(iteration_), pool,
+    VectorEnv<E> envs(std::move(copies), SeedTree{seed_}.stream(Stream::environments).child(state_.iteration), pool,
                       vector_env_options(false));
     envs.spread_over(*group_);
     envs.reset();
     reset_memory();
-    while (timesteps_ < budget.timesteps) {
+    while (state_.timesteps < budget.timesteps) {
       if (callbacks.should_stop && callbacks.should_stop()) break;
       const std::optional<IterationReport> report = iterate(envs, pool, {});
       if (report && callbacks.on_iteration) callbacks.on_iteration(*report);
@@ -232,7 +236,7 @@ class PPO {
   /// @param rng The generator for sampling.
   /// @param greedy Take the most likely action.
   void act(std::span<const float> observations, std::span<int> actions, Rng& rng, bool greedy) const {
-    actors_.act(observations, {}, actions, rng, greedy, act_workspace_);
+    state_.actors.act(observations, {}, actions, rng, greedy, act_workspace_);
   }
 
   /// @brief Starts an episode for act(): a recurrent policy forgets what it saw.
@@ -246,7 +250,7 @@ class PPO {
   /// @param greedy Take the most likely action.
   void act(std::span<const float> observations, std::span<const std::uint8_t> masks, std::span<int> actions, Rng& rng,
            bool greedy) const {
-    actors_.act(observations, masks, actions, rng, greedy, act_workspace_);
+    state_.actors.act(observations, masks, actions, rng, greedy, act_workspace_);
   }
 
   /// @brief Saves the learner's full state (networks, optimiser moments, value
@@ -284,14 +288,14 @@ class PPO {
     const auto collected = clock::now();
     UpdateStats update_stats;
     if (!update(pool, update_stats, stop)) return std::nullopt;
-    ++iteration_;
-    timesteps_ += rollout_.steps * rollout_.envs;
+    ++state_.iteration;
+    state_.timesteps += rollout_.steps * rollout_.envs;
     const EpisodeStats training = episodes.stats();
-    episodes_ += training.episodes;
+    state_.episodes += training.episodes;
     IterationReport report;
-    report.iteration = iteration_;
-    report.timesteps = timesteps_;
-    report.episodes = episodes_;
+    report.iteration = state_.iteration;
+    report.timesteps = state_.timesteps;
+    report.episodes = state_.episodes;
     report.training = training;
     report.update = update_stats;
     report.collect_seconds = std::chrono::duration<double>(collected - start).count();
@@ -309,24 +313,7 @@ class PPO {
                                  {"spaces", to_json(spaces_)},
                                  {"seed", seed_}};
     archive.put_text("meta", meta.dump());
-    actors_.save(archive);
-    for (std::size_t g = 0; g < groups(); ++g) {
-      const std::string id = std::to_string(g);
-      nn::save(archive, "critic/" + id, critics_[g]);
-      nn::save(archive, "adam/actor/" + id, actor_adam_[g]);
-      nn::save(archive, "adam/critic/" + id, critic_adam_[g]);
-      const auto vn = value_norm_[g].state();
-      archive.put<double>("value_norm/" + id, std::span<const double>(vn));
-    }
-    archive.put<std::uint64_t>("rng/sampling", std::span<const std::uint64_t>(sampling_.state()));
-    archive.put<std::uint64_t>("rng/shuffling", std::span<const std::uint64_t>(shuffling_.state()));
-    archive.put<std::uint64_t>("counters", std::vector<std::uint64_t>{iteration_, timesteps_, episodes_});
-    if (recurrent()) {
-      archive.put<float>("memory/actor", std::span<const float>(memory_.data(), static_cast<std::size_t>(memory_.size())));
-      archive.put<float>("memory/critic",
-                         std::span<const float>(critic_memory_.data(), static_cast<std::size_t>(critic_memory_.size())));
-      archive.put<std::uint8_t>("memory/starting", std::span<const std::uint8_t>(starting_));
-    }
+    ppo::save(archive, state_);
   }
 
   /// @brief Restores a state written by write_state().
@@ -368,52 +355,7 @@ class PPO {
     } catch (const std::invalid_argument& e) {
       archive.fail(e.what());
     }
-    Actors loaded = Actors::load(archive);
-    if (loaded.share_parameters() != actors_.share_parameters() || loaded.agent_id() != actors_.agent_id()) {
-      archive.fail("its policy's parameter sharing or agent-id input differs from the config");
-    }
-    for (std::size_t g = 0; g < groups(); ++g) {
-      if (!(loaded.net(g).spec == actors_.net(g).spec)) archive.fail("its actor network has another shape");
-    }
-    std::vector<nn::Mlp<float>> critics = critics_;
-    std::vector<nn::AdamState<float>> actor_adam = actor_adam_, critic_adam = critic_adam_;
-    std::vector<ValueNormalizer> value_norm = value_norm_;
-    for (std::size_t g = 0; g < groups(); ++g) {
-      const std::string id = std::to_string(g);
-      nn::load_into(archive, "critic/" + id, critics[g]);
-      nn::load_into(archive, "adam/actor/" + id, actor_adam[g]);
-      nn::load_into(archive, "adam/critic/" + id, critic_adam[g]);
-      std::array<double, 3> vn{};
-      archive.get_into<double>("value_norm/" + id, std::span<double>(vn));
-      value_norm[g].set_state(vn);
-    }
-    std::array<std::uint64_t, 4> sampling{}, shuffling{};
-    archive.get_into<std::uint64_t>("rng/sampling", std::span<std::uint64_t>(sampling));
-    archive.get_into<std::uint64_t>("rng/shuffling", std::span<std::uint64_t>(shuffling));
-    std::array<std::uint64_t, 3> counters{};
-    archive.get_into<std::uint64_t>("counters", std::span<std::uint64_t>(counters));
-    nn::Matrix<float> memory = memory_, critic_memory = critic_memory_;
-    std::vector<std::uint8_t> starting = starting_;
-    if (recurrent()) {
-      archive.get_into<float>("memory/actor", std::span<float>(memory.data(), static_cast<std::size_t>(memory.size())));
-      archive.get_into<float>("memory/critic",
-                              std::span<float>(critic_memory.data(), static_cast<std::size_t>(critic_memory.size())));
-      archive.get_into<std::uint8_t>("memory/starting", std::span<std::uint8_t>(starting));
-    }
-    // Everything was read and checked: commit.
-    actors_ = std::move(loaded);
-    critics_ = std::move(critics);
-    actor_adam_ = std::move(actor_adam);
-    critic_adam_ = std::move(critic_adam);
-    value_norm_ = std::move(value_norm);
-    sampling_.set_state(sampling);
-    shuffling_.set_state(shuffling);
-    iteration_ = counters[0];
-    timesteps_ = counters[1];
-    episodes_ = counters[2];
-    memory_ = std::move(memory);
-    critic_memory_ = std::move(critic_memory);
-    starting_ = std::move(starting);
+    ppo::load_into(archive, state_);
   }
 
  private:
@@ -457,7 +399,7 @@ class PPO {
     const std::size_t width = spaces_.action_width;
     const std::size_t critic_in = Critic::input_size(spaces_, config_);
     if (rollout_.size() == 0) {
-      rollout_.allocate(steps, envs, agents, width, actors_.input_size(), critic_in, config_.recurrent,
+      rollout_.allocate(steps, envs, agents, width, state_.actors.input_size(), critic_in, config_.recurrent,
                         config_.critic_recurrent);
       step_logits_.resize(static_cast<Eigen::Index>(width), static_cast<Eigen::Index>(rollout_.per_step()));
       staging_.resize(static_cast<Eigen::Index>(critic_in), static_cast<Eigen::Index>(rollout_.per_step()));
@@ -466,12 +408,12 @@ class PPO {
       joint_actions_.assign(rollout_.per_step(), 0);
       indices_.reserve(rollout_.size());
       sequences_.reserve(rollout_.size());
-      minibatch_.allocate(std::min(config_.minibatch_size, rollout_.size()), width, actors_.input_size(), critic_in,
-                          config_.recurrent, config_.critic_recurrent);
+      minibatch_.allocate(std::min(config_.minibatch_size, rollout_.size()), width, state_.actors.input_size(),
+                          critic_in, config_.recurrent, config_.critic_recurrent);
       staging_memory_.resize(static_cast<Eigen::Index>(config_.critic_recurrent), static_cast<Eigen::Index>(chunk));
       staging_starts_.assign(chunk, 0);
-      actor_total_ = nn::Vector<float>::Zero(actors_.net(0).parameters.size());
-      critic_total_ = nn::Vector<float>::Zero(critics_[0].parameters.size());
+      actor_total_ = nn::Vector<float>::Zero(state_.actors.net(0).parameters.size());
+      critic_total_ = nn::Vector<float>::Zero(state_.critics[0].parameters.size());
       log_probs_.assign(width, 0.0f);
       group_values_.reserve(rollout_.size());
       // The inference tasks of one step: each network's columns in chunks.
@@ -485,8 +427,8 @@ class PPO {
       scratch_.resize(threads);
       for (Scratch& s : scratch_) {
         if (s.actor.capacity != 0) continue;
-        s.actor.resize(actors_.net(0).spec, chunk);
-        s.critic.resize(critics_[0].spec, chunk);
+        s.actor.resize(state_.actors.net(0).spec, chunk);
+        s.critic.resize(state_.critics[0].spec, chunk);
         s.actor_grad = nn::Vector<float>::Zero(actor_total_.size());
         s.critic_grad = nn::Vector<float>::Zero(critic_total_.size());
         s.log_probs.assign(width, 0.0f);
@@ -520,22 +462,25 @@ class PPO {
       const std::size_t a = c / E, e = c % E, row = e * A + a, col = base + c;
       const auto observation = obs.subspan(row * O, O);
       const auto state = Critic::uses_state ? states.subspan(e * S, S) : std::span<const float>{};
-      actors_.write_input(observation, a, rollout_.actor_inputs.col(static_cast<Eigen::Index>(col)).data());
+      state_.actors.write_input(observation, a, rollout_.actor_inputs.col(static_cast<Eigen::Index>(col)).data());
       Critic::write(observation, state, a, spaces_, config_,
                     rollout_.critic_inputs.col(static_cast<Eigen::Index>(col)).data());
-      actors_.effective_mask(a, env_masks.subspan(row * K, K), std::span<std::uint8_t>(rollout_.masks).subspan(col * K, K));
+      state_.actors.effective_mask(a, env_masks.subspan(row * K, K),
+                                   std::span<std::uint8_t>(rollout_.masks).subspan(col * K, K));
     }
     if (!recurrent()) return;
     const auto first = static_cast<Eigen::Index>(base + task.begin), from = static_cast<Eigen::Index>(task.begin);
     const auto n = static_cast<Eigen::Index>(task.count);
-    std::copy_n(starting_.begin() + from, n, rollout_.starts.begin() + first);
-    if (config_.recurrent > 0) rollout_.memory.middleCols(first, n) = memory_.middleCols(from, n);
-    if (config_.critic_recurrent > 0) rollout_.critic_memory.middleCols(first, n) = critic_memory_.middleCols(from, n);
+    std::copy_n(state_.starting.begin() + from, n, rollout_.starts.begin() + first);
+    if (config_.recurrent > 0) rollout_.memory.middleCols(first, n) = state_.memory.middleCols(from, n);
+    if (config_.critic_recurrent > 0)
+      rollout_.critic_memory.middleCols(first, n) = state_.critic_memory.middleCols(from, n);
   }
 
   // A chunk's episode starts are used: its next step continues the episodes.
   void clear_starts(const Task& task) {
-    if (recurrent()) std::fill_n(starting_.begin() + static_cast<std::ptrdiff_t>(task.begin), task.count, std::uint8_t{0});
+    if (recurrent())
+      std::fill_n(state_.starting.begin() + static_cast<std::ptrdiff_t>(task.begin), task.count, std::uint8_t{0});
   }
 
   // Writes a chunk of one step's columns (write_task_inputs()) and evaluates actor and critic.
@@ -545,8 +490,8 @@ class PPO {
     const auto first = static_cast<Eigen::Index>(base + task.begin);
     const auto n = static_cast<Eigen::Index>(task.count);
     const auto columns = [&](nn::Matrix<float>& m) { return m.middleCols(static_cast<Eigen::Index>(task.begin), n); };
-    const auto starting =
-        recurrent() ? std::span<std::uint8_t>(starting_).subspan(task.begin, task.count) : std::span<std::uint8_t>{};
+    const auto starting = recurrent() ? std::span<std::uint8_t>(state_.starting).subspan(task.begin, task.count)
+                                      : std::span<std::uint8_t>{};
     // A recurrent network reads its state of each column (recorded by write_task_inputs())
     // and its new state replaces it.
     const auto run = [&](const nn::Mlp<float>& net, nn::MlpWorkspace<float>& ws, const auto& inputs,
@@ -557,13 +502,14 @@ class PPO {
       return out;
     };
     step_logits_.middleCols(static_cast<Eigen::Index>(task.begin), n) =
-        run(actors_.net(task.group), s.actor, rollout_.actor_inputs.middleCols(first, n), memory_);
-    const auto v = run(critics_[task.group], s.critic, rollout_.critic_inputs.middleCols(first, n), critic_memory_);
+        run(state_.actors.net(task.group), s.actor, rollout_.actor_inputs.middleCols(first, n), state_.memory);
+    const auto v =
+        run(state_.critics[task.group], s.critic, rollout_.critic_inputs.middleCols(first, n), state_.critic_memory);
     clear_starts(task);
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto col = static_cast<std::size_t>(first + j);
       rollout_.values[col] = v(0, j);
-      rollout_.estimates[col] = static_cast<float>(value_norm_[task.group].denormalize(v(0, j)));
+      rollout_.estimates[col] = static_cast<float>(state_.value_norm[task.group].denormalize(v(0, j)));
     }
   }
 
@@ -581,21 +527,24 @@ class PPO {
     }
     // Runs of one group, in chunks (the columns are in step order, so a group's are contiguous).
     for (std::size_t p = 0; p < columns.size();) {
-      const std::size_t g = actors_.group_of(columns[p] / E);
+      const std::size_t g = state_.actors.group_of(columns[p] / E);
       std::size_t q = p;
-      while (q < columns.size() && q - p < chunk && actors_.group_of(columns[q] / E) == g) ++q;
+      while (q < columns.size() && q - p < chunk && state_.actors.group_of(columns[q] / E) == g) ++q;
       const auto inputs = staging_.middleCols(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q - p));
       const auto v = [&] {
-        if (config_.critic_recurrent == 0) return nn::forward(critics_[g], inputs, s.critic);
+        if (config_.critic_recurrent == 0) return nn::forward(state_.critics[g], inputs, s.critic);
         for (std::size_t i = p; i < q; ++i) {
-          staging_memory_.col(static_cast<Eigen::Index>(i - p)) = critic_memory_.col(static_cast<Eigen::Index>(columns[i]));
-          staging_starts_[i - p] = continuing ? 0 : starting_[columns[i]];
+          staging_memory_.col(static_cast<Eigen::Index>(i - p)) =
+              state_.critic_memory.col(static_cast<Eigen::Index>(columns[i]));
+          staging_starts_[i - p] = continuing ? 0 : state_.starting[columns[i]];
         }
-        return nn::forward(critics_[g], inputs, s.critic, staging_memory_.leftCols(static_cast<Eigen::Index>(q - p)),
+        return nn::forward(state_.critics[g], inputs, s.critic,
+                           staging_memory_.leftCols(static_cast<Eigen::Index>(q - p)),
                            std::span<const std::uint8_t>(staging_starts_).first(q - p));
       }();
       for (std::size_t i = p; i < q; ++i) {
-        staging_values_[i] = static_cast<float>(value_norm_[g].denormalize(v(0, static_cast<Eigen::Index>(i - p))));
+        staging_values_[i] =
+            static_cast<float>(state_.value_norm[g].denormalize(v(0, static_cast<Eigen::Index>(i - p))));
       }
       p = q;
     }
@@ -630,7 +579,7 @@ class PPO {
         const std::span<const std::uint8_t> mask(rollout_.masks.data() + col * K, K);
         nn::masked_log_softmax<float>(std::span<const float>(step_logits_.col(static_cast<Eigen::Index>(c)).data(), K),
                                       mask, log_probs_);
-        const int action = nn::sample<float>(log_probs_, mask, sampling_);
+        const int action = nn::sample<float>(log_probs_, mask, state_.sampling);
         rollout_.actions[col] = action;
         rollout_.log_probs[col] = log_probs_[static_cast<std::size_t>(action)];
         joint_actions_[(c % En) * A + c / En] = action;
@@ -646,7 +595,7 @@ class PPO {
         rollout_.truncated[col] = outcomes[e].truncated && !outcomes[e].terminated ? 1 : 0;
         rollout_.bootstrap[col] = 0.0f;
         if (rollout_.truncated[col] != 0) staging_columns_.push_back(c);
-        if (!starting_.empty() && outcomes[e].done()) starting_[c] = 1;
+        if (!state_.starting.empty() && outcomes[e].done()) state_.starting[c] = 1;
       }
       if (!staging_columns_.empty()) {
         stage_values(staging_columns_, envs.final_observations(), envs.final_states(), /*continuing=*/true, scratch_[0]);
@@ -673,12 +622,13 @@ class PPO {
     const auto n = static_cast<Eigen::Index>(count);
     const auto actor_in = minibatch_.actor_inputs.middleCols(first, n);
     const auto logits = [&] {
-      if (actors_.recurrent() == 0) return nn::forward(actors_.net(g), actor_in, s.actor);
+      if (state_.actors.recurrent() == 0) return nn::forward(state_.actors.net(g), actor_in, s.actor);
       // The shard holds whole sequences, time-major, each from its recorded entering state.
       const std::size_t L = sequence_length();
-      return nn::forward(actors_.net(g), actor_in, s.actor,
-                         minibatch_.memory.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
-                         std::span<const std::uint8_t>(minibatch_.starts).subspan(begin, count));
+      return nn::forward(
+          state_.actors.net(g), actor_in, s.actor,
+          minibatch_.memory.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
+          std::span<const std::uint8_t>(minibatch_.starts).subspan(begin, count));
     }();
     auto dlogits = nn::output_gradient(s.actor);
     const auto entropy_weight = static_cast<float>(-config_.entropy_coef * inv_m);
@@ -697,13 +647,14 @@ class PPO {
       s.kl += p.approx_kl;
       s.clipped += p.clipped ? 1.0 : 0.0;
     }
-    nn::backward(actors_.net(g), actor_in, s.actor, s.actor_grad);
+    nn::backward(state_.actors.net(g), actor_in, s.actor, s.actor_grad);
     const auto critic_in = minibatch_.critic_inputs.middleCols(first, n);
     const auto v = [&] {
-      if (config_.critic_recurrent == 0) return nn::forward(critics_[g], critic_in, s.critic);
+      if (config_.critic_recurrent == 0) return nn::forward(state_.critics[g], critic_in, s.critic);
       const std::size_t L = sequence_length();
-      return nn::forward(critics_[g], critic_in, s.critic,
-                         minibatch_.critic_memory.middleCols(static_cast<Eigen::Index>(begin / L), static_cast<Eigen::Index>(count / L)),
+      return nn::forward(state_.critics[g], critic_in, s.critic,
+                         minibatch_.critic_memory.middleCols(static_cast<Eigen::Index>(begin / L),
+                                                             static_cast<Eigen::Index>(count / L)),
                          std::span<const std::uint8_t>(minibatch_.starts).subspan(begin, count));
     }();
     auto dv = nn::output_gradient(s.critic);
@@ -714,7 +665,7 @@ class PPO {
       dv(0, j) = static_cast<float>(config_.value_coef * vt.d_value * inv_m);
       s.value_loss += vt.loss;
     }
-    nn::backward(critics_[g], critic_in, s.critic, s.critic_grad);
+    nn::backward(state_.critics[g], critic_in, s.critic, s.critic_grad);
   }
 
   // A shard's statistics: policy loss, value loss, entropy, KL, clipped samples.
@@ -744,7 +695,7 @@ class PPO {
       bool kl_stop = false;
       std::uint64_t group_epochs = 0;
       for (std::size_t epoch = 0; epoch < config_.epochs && !kl_stop; ++epoch) {
-        shuffling_.shuffle(std::span<std::size_t>(sequences_));
+        state_.shuffling.shuffle(std::span<std::size_t>(sequences_));
         for (std::size_t start = 0; start < sequences_.size() && !kl_stop; start += M) {
           if (stop && stop()) return false;
           const std::size_t picked = std::min(M, sequences_.size() - start);
@@ -769,12 +720,12 @@ class PPO {
     sums.actor_norm += nn::clip_by_global_norm(actor_total_, config_.max_grad_norm);
     sums.critic_norm += nn::clip_by_global_norm(critic_total_, config_.max_grad_norm);
     // During the warm-up the critic learns the values of the initial policy first.
-    if (iteration_ >= config_.actor_warmup) {
+    if (state_.iteration >= config_.actor_warmup) {
       const nn::AdamConfig actor_opt{config_.actor_learning_rate, 0.9, 0.999, config_.adam_epsilon};
-      nn::adam_step(actor_opt, actor_adam_[g], actors_.net(g).parameters, actor_total_);
+      nn::adam_step(actor_opt, state_.actor_adam[g], state_.actors.net(g).parameters, actor_total_);
     }
     const nn::AdamConfig critic_opt{config_.critic_learning_rate, 0.9, 0.999, config_.adam_epsilon};
-    nn::adam_step(critic_opt, critic_adam_[g], critics_[g].parameters, critic_total_);
+    nn::adam_step(critic_opt, state_.critic_adam[g], state_.critics[g].parameters, critic_total_);
     for (std::size_t k = 0; k < losses.size(); ++k) sums.losses[k] += losses[k];
     sums.samples += static_cast<double>(m);
     ++sums.steps;
@@ -911,8 +862,8 @@ class PPO {
       group_->gather_ranges(std::span<float>(m.data() + first * rows, R * rows), column_bounds_, rows);
     };
     share_columns(step_logits_, 0);
-    share_columns(memory_, 0);
-    share_columns(critic_memory_, 0);
+    share_columns(state_.memory, 0);
+    share_columns(state_.critic_memory, 0);
     group_->gather_ranges(std::span<float>(rollout_.values).subspan(base), column_bounds_, 1);
     group_->gather_ranges(std::span<float>(rollout_.estimates).subspan(base), column_bounds_, 1);
   }
@@ -926,7 +877,7 @@ class PPO {
     indices_.clear();
     for (std::size_t t = 0; t < r.steps; ++t) {
       for (std::size_t a = 0; a < r.agents; ++a) {
-        if (actors_.group_of(a) != g) continue;
+        if (state_.actors.group_of(a) != g) continue;
         for (std::size_t e = 0; e < r.envs; ++e) indices_.push_back(r.index(t, a, e));
       }
     }
@@ -936,8 +887,8 @@ class PPO {
     }
     group_values_.clear();
     for (std::size_t i : indices_) group_values_.push_back(r.returns[i]);
-    if (config_.value_normalization) value_norm_[g].update(group_values_);
-    for (std::size_t i : indices_) r.targets[i] = static_cast<float>(value_norm_[g].normalize(r.returns[i]));
+    if (config_.value_normalization) state_.value_norm[g].update(group_values_);
+    for (std::size_t i : indices_) r.targets[i] = static_cast<float>(state_.value_norm[g].normalize(r.returns[i]));
     if (!config_.normalize_advantages || indices_.empty()) return;
     double mean = 0.0;
     for (std::size_t i : indices_) mean += r.advantages[i];
@@ -1016,16 +967,9 @@ class PPO {
   std::uint64_t seed_ = 0;
   std::size_t threads_ = 1;
   distributed::Group* group_ = &distributed::solo();
-  Actors actors_;
-  std::vector<nn::Mlp<float>> critics_;
-  std::vector<nn::AdamState<float>> actor_adam_;
-  std::vector<nn::AdamState<float>> critic_adam_;
-  std::vector<ValueNormalizer> value_norm_;
-  Rng sampling_{0};
-  Rng shuffling_{0};
-  std::uint64_t iteration_ = 0;
-  std::uint64_t timesteps_ = 0;
-  std::uint64_t episodes_ = 0;
+  LearnerState state_;  // what it learns and carries between iterations (and checkpoints)
+
+  // Buffers of an iteration: sized on the first one, reused, never checkpointed.
 
   Rollout rollout_;
   std::vector<Task> tasks_;
@@ -1038,9 +982,6 @@ class PPO {
   std::vector<float> log_probs_;
   std::vector<std::size_t> indices_;
   std::vector<std::size_t> sequences_;
-  nn::Matrix<float> memory_;
-  nn::Matrix<float> critic_memory_;
-  std::vector<std::uint8_t> starting_;
   nn::Matrix<float> staging_memory_;
   std::vector<std::uint8_t> staging_starts_;
   std::vector<float> group_values_;

@@ -84,12 +84,10 @@ typename A::config_type training_config(const TrainOptions& o) {
     throw UsageError("--preset applies to mappo and ippo only, not " + o.algo);
   }
   for (const std::string& item : o.set) {
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos) throw UsageError("--set " + item + ": expected FIELD=VALUE");
     try {
-      decpomdp::reflect::set_field(config, item.substr(0, eq), item.substr(eq + 1));
+      decpomdp::reflect::apply_setting(config, item);
     } catch (const std::invalid_argument& e) {
-      throw UsageError("--set " + item + ": " + e.what());
+      throw UsageError(std::string("--set ") + e.what());
     }
   }
   return config;
