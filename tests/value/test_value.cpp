@@ -168,6 +168,27 @@ TEST_CASE("A value learner refuses a bad config and another algorithm's checkpoi
   CHECK(same.actors().net(0).parameters == qmix.actors().net(0).parameters);
 }
 
+TEST_CASE("A value learner's state is read all or nothing", "[value][train]") {
+  const fs::path dir = fresh_dir("damaged");
+  auto t = trainer<QMIX>(options_in(dir));
+  t.run(decpomdp::Budget{120});
+  decpomdp::nn::Archive archive("damaged");
+  t.learner().write_state(archive);
+  // The agents' GRU state of one row, as if the network had another state size: checked
+  // after the networks, moments, replay buffer and running episodes were read.
+  archive.put<std::uint64_t>("memory/shape", std::vector<std::uint64_t>{small_config().recurrent + 1, 1});
+  archive.put<float>("memory/agent", std::vector<float>(small_config().recurrent + 1, 0.0f));
+  archive.put<std::uint8_t>("memory/starting", std::vector<std::uint8_t>{1});
+  const decpomdp::ppo::Spaces spaces = decpomdp::ppo::spaces_of(two_step());
+  QMIX learner(spaces, small_config(), 1, 1);
+  const QMIX untouched(spaces, small_config(), 1, 1);
+  CHECK_THROWS_WITH(learner.read_state(archive), Catch::Contains("section 'memory/agent' does not fit the agent network"));
+  CHECK(learner.actors().net(0).parameters == untouched.actors().net(0).parameters);
+  CHECK(learner.actors().net(0).parameters != t.learner().actors().net(0).parameters);
+  CHECK(learner.replay().size() == 0);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("A value learner's policy file is greedy-only: asked to sample, it takes the highest utility",
           "[value][train]") {
   const fs::path dir = fresh_dir("greedy_only");

@@ -318,6 +318,10 @@ class ValueDecomposition {
     const auto memory = archive.get<float>("memory/agent");
     const auto starting = archive.get<std::uint8_t>("memory/starting");
     if (shape.size() != 2 || memory.size() != shape[0] * shape[1]) archive.fail("section 'memory/agent' does not fit its shape");
+    // A recurrent agent network that has acted keeps its state per row.
+    if (shape[0] > 0 && (shape[0] != online.agents.recurrent() || starting.size() != shape[1])) {
+      archive.fail("section 'memory/agent' does not fit the agent network");
+    }
     const auto counters = archive.get<std::uint64_t>("counters");
     if (counters.size() != 4) archive.fail("section 'counters' holds " + std::to_string(counters.size()) + " values, expected 4");
     std::array<std::uint64_t, 4> exploration{}, replay_rng{};
@@ -331,10 +335,7 @@ class ValueDecomposition {
     replay_ = std::move(replay);
     running_ = std::move(running);
     act_ = ppo::ActWorkspace{};
-    if (shape[0] > 0) {  // a recurrent agent network that has acted: its state per row
-      if (shape[0] != online_.agents.recurrent() || starting.size() != shape[1]) {
-        archive.fail("section 'memory/agent' does not fit the agent network");
-      }
+    if (shape[0] > 0) {
       online_.agents.reserve(act_, static_cast<std::size_t>(shape[1]));
       act_.memory = Eigen::Map<const nn::Matrix<float>>(memory.data(), static_cast<Eigen::Index>(shape[0]),
                                                         static_cast<Eigen::Index>(shape[1]));
