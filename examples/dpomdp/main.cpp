@@ -30,6 +30,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <decpomdp/algorithm_names.hpp>
 #include <decpomdp/model.hpp>
 
 #include "processes.hpp"
@@ -319,7 +320,7 @@ int main(int argc, char** argv) {
       app.add_subcommand("train", "Train MAPPO, IPPO, VDN or QMIX on the sampled problem; print the greedy policy's exact value and the optimum");
   CLI::Option* train_discount_opt = add_run_flags(train_cmd, train_args, train_discount);
   train_cmd->add_option("--algo", train_args.algo, "mappo, ippo, vdn or qmix")
-      ->check(CLI::IsMember({"mappo", "ippo", "vdn", "qmix"}))
+      ->check(CLI::IsMember(decpomdp::algorithm_name_list()))
       ->capture_default_str();
   train_cmd->add_option("--seed", train_args.seed, "Run seed")->capture_default_str()->check(decpomdp_tools::whole_number(false));
   train_cmd->add_option("--out", train_args.out, "Run folder for config.json, progress.csv, policy.ckpt (default: none)");
@@ -331,9 +332,9 @@ int main(int argc, char** argv) {
   CLI::App* compare_cmd = app.add_subcommand(
       "compare", "Train algorithms with seeds 1..K; table of the greedy policies' exact values with intervals, and the optimum");
   CLI::Option* compare_discount_opt = add_run_flags(compare_cmd, compare_args.train, compare_discount);
-  compare_cmd->add_option("--algos", compare_args.algos, "Comma-separated algorithms (mappo, ippo, vdn, qmix)")
+  compare_cmd->add_option("--algos", compare_args.algos, "Comma-separated algorithms (" + decpomdp::known_algorithms() + ")")
       ->delimiter(',')
-      ->check(CLI::IsMember({"mappo", "ippo", "vdn", "qmix"}))
+      ->check(CLI::IsMember(decpomdp::algorithm_name_list()))
       ->default_val(std::vector<std::string>{"mappo", "ippo"});
   compare_cmd->add_option("--seeds", compare_args.seeds, "Training seeds per algorithm (1..K)")
       ->capture_default_str()

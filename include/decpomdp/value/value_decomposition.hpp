@@ -152,7 +152,7 @@ class ValueDecomposition {
 
   /// @brief The algorithm's name.
   /// @return "vdn" or "qmix".
-  static std::string_view name() { return to_string(M); }
+  [[nodiscard]] static constexpr std::string_view name() noexcept { return to_string(M); }
 
   /// @brief A fresh learner.
   /// @param spaces The environment's spaces.

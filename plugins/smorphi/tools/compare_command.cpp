@@ -38,6 +38,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <decpomdp/algorithm_names.hpp>
 #include <decpomdp/smorphi/evaluate.hpp>
 #include <decpomdp/smorphi/learning.hpp>
 #include <decpomdp/smorphi/planners.hpp>
@@ -210,8 +211,8 @@ void run_compare(CompareOptions o) {
   if (o.seeds == 0) throw UsageError("--seeds must be at least 1");
   if (o.episodes == 0) throw UsageError("--episodes must be at least 1");
   for (const std::string& a : o.algos) {
-    if (a != "mappo" && a != "ippo" && a != "vdn" && a != "qmix") {
-      throw UsageError("--algos: unknown algorithm '" + a + "' (known: mappo, ippo, vdn, qmix)");
+    if (std::ranges::find(decpomdp::algorithm_names, a) == decpomdp::algorithm_names.end()) {
+      throw UsageError("--algos: unknown algorithm '" + a + "' (known: " + decpomdp::known_algorithms() + ")");
     }
   }
   for (const std::string& b : o.baselines) static_cast<void>(baseline(b));

@@ -342,7 +342,7 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--agents", o->agents, "Number of robots")->capture_default_str()->check(CLI::Range(1, 64));
   c->add_option("--algo", o->algo, "mappo, ippo, vdn or qmix")
-      ->check(CLI::IsMember({"mappo", "ippo", "vdn", "qmix"}))
+      ->check(CLI::IsMember(decpomdp::algorithm_name_list()))
       ->capture_default_str();
   c->add_option("--preset", o->preset, "Hyperparameters: coverage, default or paper_table2")->capture_default_str();
   c->add_option("--set", o->set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
