@@ -1,4 +1,5 @@
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -141,4 +142,37 @@ TEST_CASE("A recurrent actor carries each row's state to its next step and forge
   const ppo::Actors back = ppo::Actors::load(nn::Archive::parse(a.bytes(), "memory"));
   CHECK(back.recurrent() == 8);
   CHECK(back.net(0).parameters == actors.net(0).parameters);
+}
+
+TEST_CASE("Actors that share one network without agent ids act for a team of any size", "[ppo][actors]") {
+  decpomdp::Rng init{31};
+  tasks::Recall recall;  // two agents with the same actions
+  const ppo::Actors actors(ppo::spaces_of(recall), true, false,
+                           nn::MlpSpec{.hidden = {16}, .output_gain = 3.0, .recurrent = 8}, init);
+  REQUIRE(actors.serves_any_team());
+  const ppo::Actors five = actors.for_team(5);
+  CHECK(five.spaces().agents == 5);
+  CHECK(five.spaces().action_counts == std::vector<std::size_t>(5, actors.spaces().action_counts[0]));
+  CHECK(five.spaces().observation_size == actors.spaces().observation_size);
+  // Every row of the larger team gets what the two-agent actors give a row of the same
+  // observation, step after step (the recurrent state included).
+  decpomdp::Rng data{32};
+  const std::size_t obs = actors.spaces().observation_size;
+  ppo::ActWorkspace ws_five;
+  std::vector<ppo::ActWorkspace> ws_rows(5);  // the two-agent actors, one robot on board each
+  for (int t = 0; t < 4; ++t) {
+    const std::vector<float> rows = random_observations(5 * obs, data);
+    std::vector<int> by_five(5);
+    decpomdp::Rng r1{33 + static_cast<std::uint64_t>(t)}, r2{33 + static_cast<std::uint64_t>(t)};
+    five.act(rows, {}, by_five, r1, false, ws_five);
+    for (std::size_t r = 0; r < 5; ++r) {
+      CHECK(by_five[r] == actors.act_agent(0, std::span<const float>(rows).subspan(r * obs, obs), {}, r2, false, ws_rows[r]));
+    }
+  }
+  // Agent ids, networks per agent or agents with different actions tie the actors to their team.
+  const ppo::Actors with_ids(ppo::spaces_of(recall), true, true, nn::MlpSpec{.hidden = {16}}, init);
+  CHECK_FALSE(with_ids.serves_any_team());
+  CHECK_THROWS_WITH(with_ids.for_team(3), Catch::Contains("only actors that share one network without agent ids"));
+  CHECK_FALSE(make(false, false).serves_any_team());
+  CHECK_FALSE(make(true, false).serves_any_team());  // 3, 5 and 7 actions
 }

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -138,4 +139,49 @@ TEST_CASE("DAgger with replay fits each round on as many samples as the newest r
     CHECK(reports[k].fit.samples == reports[k].samples);
     CHECK(reports[k].fit.last_epoch == reports[k].samples - reports[k - 1].samples);
   }
+}
+
+TEST_CASE("One student learns from teams of several sizes and acts for any of them", "[smorphi][imitation]") {
+  // Worlds of 2 and 3 robots on 13x13 and 16x16 maps, the team-invariant observation.
+  const auto maps = std::filesystem::path(DECPOMDP_SOURCE_DIR) / "plugins/smorphi/maps";
+  std::vector<sm::World> mixed;
+  for (const auto& [name, robots] : {std::pair{"validation/13_1.map", 2}, std::pair{"validation/16_1.map", 3}}) {
+    sm::WorldConfig config;
+    config.robots = static_cast<std::size_t>(robots);
+    config.mask = sm::MaskMode::knowledge;
+    config.max_steps = 300;
+    config.neighbours = 2;
+    mixed.push_back(sm::make_world(
+        std::make_shared<const sm::MapData>(sm::load_map(maps / name), sm::ShapeSet::smorphi()), config));
+  }
+  REQUIRE(mixed[0].observation_size() == mixed[1].observation_size());
+  const ppo::Actors student = fresh_student(mixed[1]);  // three agents, one shared network
+  decpomdp::ThreadPool pool(2);
+  const sm::DemonstrationRound round =
+      sm::demonstrate(mixed, sm::GreedyOptions{}, &student, 0.5, 4, 5, pool, student.spaces());
+  // Episodes 0 and 2 were the pair's: their samples are agents 0 and 1 only.
+  std::size_t episode = 0;
+  std::size_t third_robot = 0;
+  for (std::size_t i = 0; i < round.demonstrations.size(); ++i) {
+    if (round.demonstrations.agent(i) == 0 && round.demonstrations.starts_episode(i)) ++episode;
+    if (round.demonstrations.agent(i) == 2) {
+      ++third_robot;
+      CHECK(episode % 2 == 0);  // counted from 1: episodes 1 and 3 of the 16x16 world
+    }
+  }
+  CHECK(episode == 4);
+  CHECK(third_robot == static_cast<std::size_t>(round.episodes.episodes[1].steps + round.episodes.episodes[3].steps));
+  // A policy of the three-agent actors plays the pair's world as the actors made for a pair do.
+  sm::PolicyController trio_policy(decpomdp::train::Policy(student), false);
+  sm::PolicyController pair_policy(decpomdp::train::Policy(student.for_team(2)), false);
+  sm::World first = mixed[0], second = mixed[0];
+  const sm::EpisodeResult by_trio = sm::run_episode(first, trio_policy, 1, 2);
+  const sm::EpisodeResult by_pair = sm::run_episode(second, pair_policy, 1, 2);
+  CHECK(by_trio.steps == by_pair.steps);
+  CHECK(by_trio.total_return == by_pair.total_return);
+  // Actors tied to their team refuse the other team's world.
+  decpomdp::Rng init{3};
+  const ppo::Actors with_ids(student.spaces(), true, true, {.hidden = {8}}, init);
+  CHECK_THROWS_WITH(sm::demonstrate(mixed, sm::GreedyOptions{}, &with_ids, 0.5, 2, 5, pool, with_ids.spaces()),
+                    Catch::Contains("a world of 2 robots for a student of 3 agents"));
 }

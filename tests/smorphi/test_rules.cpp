@@ -583,6 +583,51 @@ TEST_CASE("The observation window is centred on the bounding box, the I shape's 
   CHECK(o1[l.positions + 1] == Approx(0.7f));
 }
 
+TEST_CASE("The team-invariant observation holds the nearest robots, relative to the robot, in a fixed length",
+          "[smorphi][observation]") {
+  Options options;
+  options.neighbours = 2;
+  options.share_shapes = true;
+  // Robot 0 at (2, 2); robot 1 six cells away, robot 2 three, robot 3 seven.
+  const std::vector<Pose> team{{{2, 2}, shape_o}, {{8, 2}, shape_i}, {{2, 5}, shape_o}, {{2, 9}, shape_i}};
+  Scenario w(open_map(12, 12), team, {}, options);
+  const sm::ObservationLayout l = w.world().observation_model().observation_layout(w.state());
+  CHECK(l.shapes == l.positions + 2 + 3 * 2);
+  CHECK(l.nearest == l.shapes + 2 * 2);
+  const auto o = w.observation(0);
+  CHECK(o[l.positions] == Approx(2.0f / 12));  // own anchor, absolute
+  CHECK(o[l.positions + 1] == Approx(2.0f / 12));
+  // Slot 0: robot 2, (0, +3); slot 1: robot 1, (+6, 0); robot 3 is left out.
+  CHECK(std::vector<float>(o.begin() + static_cast<std::ptrdiff_t>(l.positions + 2),
+                           o.begin() + static_cast<std::ptrdiff_t>(l.shapes)) ==
+        std::vector<float>{0.0f, 3.0f / 12, 1.0f, 6.0f / 12, 0.0f, 1.0f});
+  CHECK(std::vector<float>(o.begin() + static_cast<std::ptrdiff_t>(l.shapes),
+                           o.begin() + static_cast<std::ptrdiff_t>(l.nearest)) ==
+        std::vector<float>{1.0f, 0.0f, 0.0f, 1.0f});  // robot 2 is an O, robot 1 an I
+  const auto o3 = w.observation(3);  // robot 3 at (2, 9): robot 2 (0, -4), then robot 0 (0, -7)
+  CHECK(o3[l.positions + 3] == Approx(-4.0f / 12));
+  CHECK(o3[l.positions + 6] == Approx(-7.0f / 12));
+
+  SECTION("the length depends on neither the team nor the map") {
+    Scenario pair(open_map(20, 20), {{{2, 2}, shape_o}, {{10, 2}, shape_o}}, {}, options);
+    REQUIRE(pair.world().observation_size() == w.world().observation_size());
+    const auto p = pair.observation(0);
+    CHECK(p[l.positions + 2] == Approx(8.0f / 20));
+    CHECK(p[l.positions + 4] == 1.0f);
+    for (std::size_t k = l.positions + 5; k < l.positions + 8; ++k) CHECK(p[k] == 0.0f);  // an empty slot
+    for (std::size_t k = l.shapes + 2; k < l.nearest; ++k) CHECK(p[k] == 0.0f);
+    Scenario alone(open_map(13, 13), {{{2, 2}, shape_o}}, {}, options);
+    CHECK(alone.world().observation_size() == w.world().observation_size());
+  }
+  SECTION("the paper's layout grows with the team") {
+    Options paper;
+    paper.share_shapes = true;
+    Scenario four(open_map(12, 12), team, {}, paper);
+    Scenario pair(open_map(12, 12), {team[0], team[1]}, {}, paper);
+    CHECK(four.world().observation_size() == pair.world().observation_size() + 2 * (2 + 2));
+  }
+}
+
 TEST_CASE("The nearest uncovered cell comes from the shared reconstructed map, ties by y then x",
           "[smorphi][observation]") {
   Scenario w(open_map(10, 10), {{{0, 0}, shape_o}});

@@ -41,6 +41,22 @@ if(TARGET smorphi)
       COMMAND ${_smorphi} ${_command} --size 13 ${_option} ${_value} --out ${CMAKE_CURRENT_BINARY_DIR}/bad
       EXPECT "^smorphi: error: ${_option}: ${_message}")
   endforeach()
+  add_test(NAME smorphi:all_teams
+    COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DPOLICIES=${PROJECT_SOURCE_DIR}/plugins/smorphi/policies
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/all_teams -P ${CMAKE_CURRENT_SOURCE_DIR}/all_teams.cmake)
+  # A --mix run is DAgger alone on generated maps into the team-invariant observation.
+  set(_mix train --generated --imitate 1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad)
+  foreach(_bad IN ITEMS "--mix;13:2,16:3;--steps;0;needs the team-invariant observation: give --neighbours K"
+                        "--mix;13:2,16:3;--neighbours;2;is DAgger alone \\(PPO takes one team per run\\): give --steps 0"
+                        "--mix;13:2,16:3;--agents;2;the run's own setting is the largest team, 16:3 \\(leave --size and --agents out or give those\\)"
+                        "--mix;13:2,16-3;expected SIZE:ROBOTS,... \\(e.g. 13:2,16:3\\), got the entry '16-3'"
+                        "--mix;13:2,9:3;SIZE must be in 11..64, got 9 in '9:3'")
+    list(POP_BACK _bad _message)
+    string(MAKE_C_IDENTIFIER "${_bad}" _name)
+    decpomdp_add_program_test(smorphi:train_mix_rejects${_name} EXPECT_FAILURE
+      COMMAND ${_smorphi} ${_mix} ${_bad}
+      EXPECT "^smorphi: error: --mix: ${_message}\n$")
+  endforeach()
   decpomdp_add_program_test(smorphi:train_bad_set EXPECT_FAILURE
     COMMAND ${_smorphi} train --size 13 --set rate=1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --set rate=1: unknown field 'rate'\n$")

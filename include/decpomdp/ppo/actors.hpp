@@ -124,6 +124,32 @@ class Actors {
   [[nodiscard]] std::size_t input_size() const noexcept {
     return spaces_.observation_size + (agent_id_ ? spaces_.agents : 0);
   }
+  /// @brief Whether the actors can act for a team of any size: one shared network that
+  /// sees no agent id, and the same actions for every agent (an agent's input and mask then
+  /// do not depend on its index or the team's size).
+  /// @return true if so.
+  [[nodiscard]] bool serves_any_team() const noexcept {
+    return share_ && !agent_id_ &&
+           std::all_of(spaces_.action_counts.begin(), spaces_.action_counts.end(),
+                       [&](std::size_t c) { return c == spaces_.action_counts.front(); });
+  }
+  /// @brief The same network acting for a team of @p agents agents (each with the common
+  /// action count); every other part of the spaces stays.
+  /// @param agents The team's size.
+  /// @return The actors for that team: act() gives each of its rows what it gives a row of
+  /// the same observation and mask here.
+  /// @throws std::invalid_argument if the actors do not serve_any_team() or @p agents is 0.
+  [[nodiscard]] Actors for_team(std::size_t agents) const {
+    if (!serves_any_team() || agents == 0) {
+      throw std::invalid_argument("Actors::for_team: " + std::to_string(agents) +
+                                  " agents; only actors that share one network without agent ids, with the same "
+                                  "actions for every agent, act for a team of another size");
+    }
+    Actors out = *this;
+    out.spaces_.agents = agents;
+    out.spaces_.action_counts.assign(agents, spaces_.action_counts.front());
+    return out;
+  }
   /// @brief One network.
   /// @param group Its index.
   /// @return A reference to it.

@@ -79,6 +79,17 @@ class Policy {
   /// @return A const reference.
   [[nodiscard]] const ppo::Actors& actors() const noexcept { return actors_; }
 
+  /// @brief The same policy acting for a team of another size (ppo::Actors::for_team()),
+  /// with the same environment description; its recurrent state starts afresh.
+  /// @param agents The team's size.
+  /// @return The policy.
+  /// @throws std::invalid_argument if its actors do not serve any team.
+  [[nodiscard]] Policy for_team(std::size_t agents) const {
+    Policy out(actors_.for_team(agents));
+    out.environment_ = environment_;
+    return out;
+  }
+
   /// @brief Checks that an environment has the sizes the policy was trained for.
   /// @tparam E An Environment.
   /// @param env The environment.

@@ -90,6 +90,7 @@ struct WorldFlags {
   bool oracle_mask = false;  ///< the true-state mask (an ablation)
   bool next_step = false;    ///< observations hold the planned action (an extension)
   bool share_shapes = false; ///< robots share and observe each other's shapes (an extension)
+  std::size_t neighbours = 0; ///< `--neighbours K`: the team-invariant observation of the K nearest robots (0: the paper's)
   std::optional<std::size_t> dynamic;
   std::optional<int> max_steps;
   int window = 6;
@@ -139,6 +140,7 @@ struct TrainOptions : WorldFlags {
   std::size_t imitate_episodes = 32;  ///< episodes per DAgger round
   std::size_t imitate_epochs = 10;    ///< behaviour-cloning epochs after each round
   std::size_t imitate_replay = 0;     ///< rounds' worth of samples per epoch (0: all rounds' samples)
+  std::string mix;                    ///< `--mix SIZE:ROBOTS,...`: DAgger over generated maps of several settings
   std::string out;
   std::string resume;  ///< run folder or checkpoint to continue
   bool overwrite = false;
@@ -148,6 +150,16 @@ struct TrainOptions : WorldFlags {
 /// Registers --imitate, --imitate-episodes, --imitate-epochs and --imitate-replay (DAgger from the greedy
 /// planner before PPO), shared by `train` and `compare`.
 void add_imitation_flags(CLI::App& command, TrainOptions& options);
+
+/// One (map size, robot count) of `--mix`.
+struct TeamSetting {
+  int size = 13;
+  std::size_t robots = 2;
+};
+
+/// The settings of `--mix SIZE:ROBOTS,...` (e.g. `13:2,16:3,18:4,20:5`). Throws UsageError
+/// naming the bad entry.
+std::vector<TeamSetting> parse_mix(const std::string& list);
 
 /// How a training run ended.
 struct TrainResult {

@@ -76,7 +76,13 @@ void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, 
     }
   };
   const auto count = [&](const char* flag) { return command.count(flag) > 0; };
-  if (trained.contains("agents")) {
+  // A policy of the team-invariant observation acts for any team: --agents may differ.
+  if (trained.contains("agents")) {  // files without "neighbours" have the paper's layout
+    const nlohmann::json neighbours = trained.value("neighbours", nlohmann::json(0));
+    agree("--neighbours", count("--neighbours"), f.neighbours, neighbours);
+    f.neighbours = neighbours.get<std::size_t>();
+  }
+  if (trained.contains("agents") && !(f.neighbours > 0 && count("--agents"))) {
     agree("--agents", count("--agents"), f.agents, trained["agents"]);
     f.agents = trained["agents"].get<std::size_t>();
   }
@@ -360,6 +366,12 @@ void add_world_flags(CLI::App& c, WorldFlags& f) {
              "the robot knows, to cover a known uncovered cell (an extension of the paper's observation)");
   c.add_flag("--share-shapes", f.share_shapes,
              "Robots share their shapes with their positions, and observe the others' (an extension)");
+  c.add_option("--neighbours", f.neighbours,
+               "Observe the K nearest other robots, relative to the robot, instead of every robot by index: the "
+               "observation's length then depends on neither the team nor the map, and one policy serves every team "
+               "(0: the paper's observation)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 63));
   c.add_option("--dynamic", f.dynamic, "Dynamic obstacles (default max(1, round(free cells / 60)))")
       ->check(whole_number(false));
   c.add_option("--max-steps", f.max_steps, "t_s (default 1000 + 50 (N - 2))")->check(whole_number(true));
@@ -374,6 +386,7 @@ sm::WorldConfig world_config(const WorldFlags& flags) {
   config.window = flags.window;
   config.next_step = flags.next_step;
   config.share_shapes = flags.share_shapes;
+  config.neighbours = flags.neighbours;
   config.max_steps = flags.max_steps;
   config.mask = flags.oracle_mask ? sm::MaskMode::oracle : flags.mask ? sm::MaskMode::knowledge : sm::MaskMode::none;
   return config;
@@ -390,6 +403,7 @@ nlohmann::json world_options_json(const WorldFlags& flags) {
           {"share_shapes", flags.share_shapes},
           {"max_steps", flags.max_steps ? nlohmann::json(*flags.max_steps) : nlohmann::json("default")},
           {"shapes", names}};
+  if (flags.neighbours > 0) j["neighbours"] = flags.neighbours;  // absent: the paper's layout, as in older files
   // The paper's set is what a file without `shape_set` means, so its policies stay as they were.
   if (!(flags.shapes == sm::ShapeSet::smorphi())) j["shape_set"] = sm::shape_set_json(flags.shapes);
   return j;

@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -31,6 +32,7 @@
 
 #include <decpomdp/algorithms.hpp>
 #include <decpomdp/mappo.hpp>
+#include <decpomdp/smorphi/generator.hpp>
 #include <decpomdp/smorphi/imitation.hpp>
 #include <decpomdp/smorphi/learning.hpp>
 #include <decpomdp/smorphi/shape_file.hpp>
@@ -119,6 +121,7 @@ nlohmann::json world_section(const TrainOptions& o) {
                       {"epochs", o.imitate_epochs}};
     if (o.imitate_replay > 0) s["imitation"]["replay"] = o.imitate_replay;  // absent: older runs resume as before
   }
+  if (!o.mix.empty()) s["mix"] = o.mix;  // absent: one setting, as in older runs
   s["time_limit"] = o.time_limit;
   return s;
 }
@@ -129,6 +132,10 @@ nlohmann::json world_section(const TrainOptions& o) {
 template <class Trainer>
 void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds, Trainer& trainer, bool writer) {
   decpomdp::ppo::Actors student = trainer.learner().actors();
+  if (!o.mix.empty() && !student.serves_any_team()) {
+    throw UsageError("--mix: one policy for every team shares one network without agent ids (leave "
+                     "share_parameters and agent_id at their defaults)");
+  }
   sm::DaggerOptions dagger;
   dagger.rounds = o.imitate;
   dagger.episodes = o.imitate_episodes;
@@ -155,6 +162,34 @@ void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds,
                }
              });
   trainer.start_from(student);
+}
+
+// The worlds of --mix: one generating world per setting (its own map, generated too, only
+// fixes the size), every option but the team's size the run's.
+std::vector<sm::World> mix_worlds(const TrainOptions& o) {
+  std::vector<sm::World> out;
+  for (const TeamSetting& setting : parse_mix(o.mix)) {
+    sm::GeneratorOptions generate;
+    generate.size = setting.size;
+    TrainOptions team = o;
+    team.agents = setting.robots;
+    sm::WorldConfig config = world_config(team);
+    config.generate = generate;
+    out.push_back(sm::make_world(std::make_shared<const sm::MapData>(sm::generate_map(generate), o.shapes), config));
+  }
+  return out;
+}
+
+// A --mix run is DAgger alone, on generated maps, into a policy of the team-invariant
+// observation; PPO would need environments of several teams in one batch.
+void check_mix(const TrainOptions& o) {
+  const auto refuse = [](const std::string& why) { throw UsageError("--mix: " + why); };
+  if (!o.generated) refuse("trains on generated maps: give --generated");
+  if (o.imitate == 0) refuse("trains by DAgger: give --imitate ROUNDS");
+  if (o.steps != 0) refuse("is DAgger alone (PPO takes one team per run): give --steps 0");
+  if (o.neighbours == 0) refuse("needs the team-invariant observation: give --neighbours K");
+  if (!o.fixed_shapes.empty()) refuse("takes reconfigurable robots only (--fixed-shapes names one shape per robot)");
+  if (!o.resume.empty()) refuse("runs cannot be resumed (they hold no PPO state to continue)");
 }
 
 nlohmann::json read_json(const fs::path& path) {
@@ -199,6 +234,7 @@ nlohmann::json run_description(const TrainOptions& o) {
 TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& group) {
   const bool writer = group.rank() == 0;
   if (o.out.empty()) throw UsageError("--out is required");
+  if (!o.mix.empty()) check_mix(o);
   std::vector<sm::World> evaluation_worlds;
   for (const fs::path& p : validation_maps(o)) {
     evaluation_worlds.push_back(sm::make_world(analysed(p, o.shapes), world_config(o)));
@@ -255,7 +291,7 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
       check_same_world(o);
       trainer.resume(o.resume);
     } else if (o.imitate > 0) {
-      if constexpr (decpomdp::StartsFromActors<A>) imitate_greedy(o, worlds, trainer, writer);
+      if constexpr (decpomdp::StartsFromActors<A>) imitate_greedy(o, o.mix.empty() ? worlds : mix_worlds(o), trainer, writer);
       if (!evaluation_worlds.empty()) trainer.record_evaluation();  // the imitated policy is a candidate too
     }
     // With a time limit, train in slices of ten iterations and stop after the first slice
@@ -307,6 +343,53 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
   });
   return result;
 }
+
+std::vector<TeamSetting> parse_mix(const std::string& list) {
+  std::vector<TeamSetting> out;
+  if (list.empty()) return out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    const std::size_t colon = item.find(':');
+    const auto number = [](const std::string& text) {
+      if (text.empty() || text.size() > 3 || text.find_first_not_of("0123456789") != std::string::npos) return -1;
+      return std::stoi(text);
+    };
+    const int size = colon == std::string::npos ? -1 : number(item.substr(0, colon));
+    const int robots = colon == std::string::npos ? -1 : number(item.substr(colon + 1));
+    if (size < 0 || robots < 0) {
+      throw UsageError("--mix: expected SIZE:ROBOTS,... (e.g. 13:2,16:3), got the entry '" + item + "'");
+    }
+    if (size < 11 || size > 64) throw UsageError("--mix: SIZE must be in 11..64, got " + std::to_string(size) + " in '" + item + "'");
+    if (robots < 1 || robots > 64) {
+      throw UsageError("--mix: ROBOTS must be in 1..64, got " + std::to_string(robots) + " in '" + item + "'");
+    }
+    out.push_back({size, static_cast<std::size_t>(robots)});
+  }
+  if (list.back() == ',') throw UsageError("--mix: empty entry at the end");
+  return out;
+}
+
+namespace {
+
+// A --mix run's own setting (--size and --agents: the validation maps of its evaluations and
+// the policy's agent count) is the mix's largest team (of those, the largest map); flags
+// given must agree.
+void adopt_mix_setting(TrainOptions& o, const CLI::App& command) {
+  const std::vector<TeamSetting> mix = parse_mix(o.mix);
+  const TeamSetting largest = *std::max_element(mix.begin(), mix.end(), [](const TeamSetting& a, const TeamSetting& b) {
+    return a.robots != b.robots ? a.robots < b.robots : a.size < b.size;
+  });
+  const std::string setting = std::to_string(largest.size) + ":" + std::to_string(largest.robots);
+  if ((command.count("--size") > 0 && o.size != largest.size) ||
+      (command.count("--agents") > 0 && o.agents != largest.robots)) {
+    throw UsageError("--mix: the run's own setting is the largest team, " + setting +
+                     " (leave --size and --agents out or give those)");
+  }
+  o.size = largest.size;
+  o.agents = largest.robots;
+}
+
+}  // namespace
 
 void add_imitation_flags(CLI::App& c, TrainOptions& o) {
   c.add_option("--imitate", o.imitate,
@@ -362,11 +445,16 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str()
       ->check(whole_number(false));
   add_imitation_flags(*c, *o);
+  c->add_option("--mix", o->mix,
+                "DAgger over generated maps of several settings, SIZE:ROBOTS,... (e.g. 13:2,16:3,18:4,20:5): one "
+                "policy for every team (needs --generated, --neighbours, --imitate and --steps 0; the run's own "
+                "setting, for its evaluations, is the largest team)");
   c->add_option("--out", o->out, "Run folder")->required();
   c->add_option("--resume", o->resume, "Continue the run of this folder (or checkpoint) with the same settings");
   c->add_flag("--overwrite", o->overwrite, "Start afresh in an output folder that already holds a run (its checkpoints are deleted)");
   c->add_flag("--quiet", o->quiet, "No progress lines");
-  c->callback([o] {
+  c->callback([o, c] {
+    if (!o->mix.empty()) adopt_mix_setting(*o, *c);
     decpomdp::distributed::Group& processes = program::Processes::group();  // mpirun -np K: data-parallel
     const TrainResult result = train_team(*o, processes);
     if (processes.rank() == 0) std::fputs(result.report.c_str(), stdout);

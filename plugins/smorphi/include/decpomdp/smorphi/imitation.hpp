@@ -14,7 +14,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "decpomdp/ppo/actors.hpp"
@@ -99,7 +102,9 @@ struct DemonstrationRound {
 /// episode_seed(seed, e) and controller_seed(seed, e)), spread over the pool's threads;
 /// the result does not depend on their number.
 /// @tparam Reward The worlds' reward spec.
-/// @param worlds The worlds (of one size; a generating world draws a map per episode).
+/// @param worlds The worlds (a generating world draws a map per episode). They may differ in
+/// map size and, for a student that serves any team (ppo::Actors::serves_any_team()) on a
+/// team-invariant observation, in team size, up to the student's agent count.
 /// @param teacher The planner's settings.
 /// @param student The student, or null for the teacher alone.
 /// @param teacher_share Chance per step that the teacher's joint action is taken.
@@ -108,6 +113,7 @@ struct DemonstrationRound {
 /// @param pool The threads.
 /// @param spaces The student's spaces (the samples' layout).
 /// @return The samples and the episodes.
+/// @throws std::invalid_argument for a world whose team the student cannot act for.
 template <class Reward>
 DemonstrationRound demonstrate(const std::vector<BasicWorld<Reward>>& worlds, const GreedyOptions& teacher,
                                const ppo::Actors* student, double teacher_share, std::size_t episodes,
@@ -115,10 +121,21 @@ DemonstrationRound demonstrate(const std::vector<BasicWorld<Reward>>& worlds, co
   std::vector<train::Demonstrations> samples(episodes, train::Demonstrations(spaces));
   std::vector<EpisodeResult> results(episodes);
   std::vector<std::size_t> unlearnable(episodes, 0);
+  for (const auto& world : worlds) {
+    if (world.num_agents() > spaces.agents || (world.num_agents() != spaces.agents && student != nullptr &&
+                                               !student->serves_any_team())) {
+      throw std::invalid_argument("demonstrate: a world of " + std::to_string(world.num_agents()) +
+                                  " robots for a student of " + std::to_string(spaces.agents) +
+                                  " agents (smaller teams need a student that serves any team)");
+    }
+  }
   pool.parallel_for(episodes, [&](std::size_t e) {
     BasicWorld<Reward> world = worlds[e % worlds.size()];
     GreedyController planner(teacher);
-    DemonstrationRecorder recorder(planner, student, teacher_share, samples[e]);
+    // A smaller team's robots are the student's first agents, acting through the same network.
+    std::optional<ppo::Actors> team;
+    if (student != nullptr && world.num_agents() != spaces.agents) team = student->for_team(world.num_agents());
+    DemonstrationRecorder recorder(planner, team ? &*team : student, teacher_share, samples[e]);
     results[e] = run_episode(world, recorder, episode_seed(seed, e), controller_seed(seed, e));
     unlearnable[e] = recorder.unlearnable();
   });

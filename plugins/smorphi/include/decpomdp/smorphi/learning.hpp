@@ -43,8 +43,13 @@ class PolicyController final : public Controller {
   /// @brief One action per robot from its own observation and mask.
   /// @param decision The observations and masks (the world state is not read).
   /// @param actions Receives the actions.
+  /// A policy that serves any team (ppo::Actors::serves_any_team(): one shared network
+  /// without agent ids, on a team-invariant observation) acts for a team of any size.
   /// @throws std::invalid_argument if the observation length differs from the policy's.
   void act(const Decision& decision, std::span<int> actions) override {
+    if (actions.size() != policy_.spaces().agents && policy_.actors().serves_any_team()) {
+      policy_ = policy_.for_team(actions.size());  // at an episode's first step: a world's team does not change
+    }
     if (decision.observation_size != policy_.spaces().observation_size ||
         decision.action_count != policy_.spaces().action_width) {
       throw std::invalid_argument("PolicyController: the policy was trained on observations of " +
@@ -52,7 +57,8 @@ class PolicyController final : public Controller {
                                   std::to_string(policy_.spaces().action_width) + " actions, the world has " +
                                   std::to_string(decision.observation_size) + " and " +
                                   std::to_string(decision.action_count) +
-                                  " (the window side, the number of robots and the next-step option must match training)");
+                                  " (the window side, the number of robots unless the policy observes --neighbours, the next-step and "
+                                  "shared-shapes options and the shape set must match training)");
     }
     policy_.act(decision.observations, decision.mask, actions, rng_, greedy_);
   }

@@ -10,6 +10,19 @@
 /// | 6 w² | S | own shape, one-hot |
 /// | 6 w² + S | 2 N | anchors `(x / W, y / H)`, own first, then the others in index order |
 /// | 6 w² + S + 2 N | (N - 1) S | only with the shared-shapes option: the other robots' shapes, one-hot each, in index order |
+///
+/// With `neighbours` = K > 0 (the team-invariant layout, an extension) the two rows above
+/// become these, so that the length depends on neither the team nor the map size:
+///
+/// | offset | length | content |
+/// |---|---|---|
+/// | 6 w² + S | 2 + 3 K | own anchor `(x / W, y / H)`, then K slots, nearest other robot first (Manhattan distance between anchors, ties to the lower index): `(dx / W, dy / H, 1)` relative to the own anchor; an empty slot (fewer than K others) is all zero |
+/// | 6 w² + S + 2 + 3 K | K S | only with the shared-shapes option: the shape of each slot's robot, one-hot (zero for an empty slot) |
+///
+/// Then, in both layouts:
+///
+/// | offset | length | content |
+/// |---|---|---|
 /// | `nearest` | 3 | nearest known uncovered cell: `(dx / W, dy / H, none)`; `none` = 1 (and dx = dy = 0) when no uncovered cell is known |
 /// | `nearest` + 3 | A | only with the next-step option (an extension of the paper's observation): planned_action() one-hot over the robot's A actions; all zero when there is none |
 ///
@@ -31,6 +44,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cstdlib>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -82,6 +96,9 @@ struct ObservationOptions {
   bool share_shapes = false;              ///< robots share their shapes as well as their anchors (observed; an extension)
   bool knowledge_mask = false;            ///< offer the knowledge mask (action_mask())
   std::vector<std::uint8_t> fixed_shape;  ///< empty, or per robot: non-zero if it never reconfigures
+  /// 0: every robot's anchor in index order (the paper's layout, whose length grows with the
+  /// team); K > 0: the K nearest other robots, relative to the robot (team-invariant)
+  std::size_t neighbours = 0;
 };
 
 /// @brief The observation model: egocentric windows plus the team's reconstructed map;
@@ -111,6 +128,9 @@ class MapReconstruction {
   /// @brief Whether the knowledge mask is on.
   /// @return The option.
   [[nodiscard]] bool knowledge_mask() const noexcept { return options_.knowledge_mask; }
+  /// @brief The nearest-robot slots of the team-invariant layout.
+  /// @return K, or 0 for the paper's layout.
+  [[nodiscard]] std::size_t neighbours() const noexcept { return options_.neighbours; }
 
   /// @brief The observation layout in a world.
   /// @param state The world.
@@ -121,8 +141,9 @@ class MapReconstruction {
     l.planes = 0;
     l.shape = 6 * l.window * l.window;
     l.positions = l.shape + state.map->shapes().size();
-    l.shapes = l.positions + 2 * state.robots();
-    l.nearest = l.shapes + (options_.share_shapes ? (state.robots() - 1) * state.map->shapes().size() : 0);
+    const std::size_t others = options_.neighbours > 0 ? options_.neighbours : state.robots() - 1;
+    l.shapes = l.positions + 2 + (options_.neighbours > 0 ? 3 : 2) * others;
+    l.nearest = l.shapes + (options_.share_shapes ? others * state.map->shapes().size() : 0);
     l.next_step = l.nearest + 3;
     l.size = l.next_step + (options_.next_step ? 4 + state.map->shapes().max_transitions_from() : 0);
     return l;
@@ -366,21 +387,24 @@ class MapReconstruction {
     out[l.shape + state.poses[robot].shape] = 1.0f;
     const float sx = 1.0f / static_cast<float>(w);
     const float sy = 1.0f / static_cast<float>(h);
-    std::size_t k = l.positions;
-    const auto put = [&](std::size_t r) {
-      out[k++] = static_cast<float>(state.poses[r].anchor.x) * sx;
-      out[k++] = static_cast<float>(state.poses[r].anchor.y) * sy;
-    };
-    put(robot);
-    for (std::size_t r = 0; r < state.robots(); ++r) {
-      if (r != robot) put(r);
-    }
-    if (options_.share_shapes) {
-      const std::size_t shapes = map.shapes().size();
-      std::size_t slot = 0;
-      for (std::size_t r = 0; r < state.robots(); ++r) {
-        if (r != robot) out[l.shapes + shapes * slot++ + state.poses[r].shape] = 1.0f;
+    const Cell own_anchor = state.poses[robot].anchor;
+    out[l.positions] = static_cast<float>(own_anchor.x) * sx;
+    out[l.positions + 1] = static_cast<float>(own_anchor.y) * sy;
+    const std::vector<std::size_t>& others = observed_others(state, robot);
+    const std::size_t slot_width = options_.neighbours > 0 ? 3 : 2;
+    const std::size_t shapes = map.shapes().size();
+    for (std::size_t slot = 0; slot < others.size(); ++slot) {
+      const Pose& other = state.poses[others[slot]];
+      float* at = out.data() + l.positions + 2 + slot_width * slot;
+      if (options_.neighbours > 0) {
+        at[0] = static_cast<float>(other.anchor.x - own_anchor.x) * sx;
+        at[1] = static_cast<float>(other.anchor.y - own_anchor.y) * sy;
+        at[2] = 1.0f;
+      } else {
+        at[0] = static_cast<float>(other.anchor.x) * sx;
+        at[1] = static_cast<float>(other.anchor.y) * sy;
       }
+      if (options_.share_shapes) out[l.shapes + shapes * slot + other.shape] = 1.0f;
     }
     if (const auto target = nearest_uncovered(state, robot)) {
       const Cell a = state.poses[robot].anchor;
@@ -472,6 +496,26 @@ class MapReconstruction {
       return true;
     }
   };
+
+  // The other robots in the order of the observation's slots: index order in the paper's
+  // layout; the nearest `neighbours` by Manhattan distance between anchors (ties to the
+  // lower index) in the team-invariant one.
+  const std::vector<std::size_t>& observed_others(const WorldState& state, std::size_t robot) const {
+    others_.clear();
+    for (std::size_t r = 0; r < state.robots(); ++r) {
+      if (r != robot) others_.push_back(r);
+    }
+    if (options_.neighbours == 0) return others_;
+    const Cell a = state.poses[robot].anchor;
+    const auto distance = [&](std::size_t r) {
+      const Cell b = state.poses[r].anchor;
+      return std::abs(b.x - a.x) + std::abs(b.y - a.y);
+    };
+    std::stable_sort(others_.begin(), others_.end(),
+                     [&](std::size_t x, std::size_t y) { return distance(x) < distance(y); });
+    others_.resize(std::min(others_.size(), options_.neighbours));
+    return others_;
+  }
 
   [[nodiscard]] bool may_reconfigure(std::size_t robot) const noexcept {
     return robot >= options_.fixed_shape.size() || options_.fixed_shape[robot] == 0;
@@ -575,6 +619,7 @@ class MapReconstruction {
   mutable std::vector<std::uint32_t> robot_seen_;    // per cell: epoch_ when known to hold another robot
   mutable std::vector<std::uint32_t> dynamic_seen_;  // per cell: epoch_ when a dynamic obstacle is in the window
   mutable std::uint32_t epoch_ = 0;
+  mutable std::vector<std::size_t> others_;  // observed_others()
 };
 
 static_assert(decpomdp::ObservationModel<MapReconstruction, WorldState>);
