@@ -58,9 +58,10 @@ evaluate() {
   shift 3
   local out
   out=$("$smorphi" eval "$@" --episodes 20 --seed 2024)
+  # Success from each map's rate (20 episodes each, so exact), not the pooled rate's 3 digits.
   awk -v s="$setting" -v m="$maps" -v w="$who" '
-    $1 == "mean_coverage" { c = $2 } $1 == "mean_steps" { t = $2 } $1 == "success_rate" { r = $2 }
-    END { printf "%s\t%s\t%s\t%.2f\t%.2f\t%.1f\n", s, m, w, 100 * r, c, t }' <<< "$out"
+    $1 == "map" { r += $9; n++ } $1 == "mean_coverage" { c = $2 } $1 == "mean_steps" { t = $2 }
+    END { printf "%s\t%s\t%s\t%.2f\t%.2f\t%.1f\n", s, m, w, 100 * r / n, c, t }' <<< "$out"
 }
 export -f evaluate
 export smorphi

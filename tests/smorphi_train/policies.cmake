@@ -1,7 +1,8 @@
 # cmake -DSMORPHI=<program> -DMAPS=<maps dir> -DPOLICIES=<policies dir> -P policies.cmake
 # The policy manifest lists every shipped policy file and only those; each file records the
 # world it was trained in (its robots, the knowledge mask, the recipe's observation options),
-# so `smorphi eval` needs no world flag, and it covers a validation map of its size (the
+# so `smorphi eval` needs no world flag, and it covers a validation map of its size (of each
+# setting, for a policy of several; the
 # paper recipe: far more of it than random actions).
 file(READ ${POLICIES}/policies.json _manifest)
 string(JSON _count LENGTH "${_manifest}" policies)
@@ -40,20 +41,36 @@ foreach(_i RANGE ${_last})
   endif()
   # No world flag: the file says what it needs. The first validation map, three episodes:
   # a best-recipe team covers it, a paper-recipe team covers far more than random actions.
-  run(eval --map ${MAPS}/validation/${_size}_1.map --policy ${POLICIES}/${_file} --sample --episodes 3 --seed 2024 --json)
-  string(JSON _agents GET "${_out}" agents)
-  string(JSON _coverage GET "${_out}" mean_coverage)
-  run(eval --map ${MAPS}/validation/${_size}_1.map --agents ${_robots} --planner random --episodes 3 --seed 2024 --json)
-  string(JSON _random GET "${_out}" mean_coverage)
-  if(_recipe STREQUAL "best")
-    set(_floor 99)
-  else()
-    string(REGEX REPLACE "\\..*" "" _floor "${_random}")
-    math(EXPR _floor "${_floor} + 10")
+  # A policy of several settings (one for every team) plays each with its --agents.
+  string(JSON _settings ERROR_VARIABLE _single GET "${_manifest}" policies ${_i} settings)
+  if(_single)
+    set(_settings "${_size}:${_robots}")
   endif()
-  if(NOT _agents EQUAL _robots OR _coverage LESS _floor)
-    message(FATAL_ERROR "${_file}: ${_agents} robots, mean coverage ${_coverage} on validation/${_size}_1 "
-      "(at least ${_floor} expected; random actions ${_random})")
-  endif()
+  string(REPLACE "," ";" _settings "${_settings}")
+  foreach(_setting IN LISTS _settings)
+    string(REPLACE ":" ";" _setting "${_setting}")
+    list(GET _setting 0 _at_size)
+    list(GET _setting 1 _team)
+    set(_map ${MAPS}/validation/${_at_size}_1.map)
+    set(_team_args "")
+    if(NOT _single)
+      set(_team_args --agents ${_team})
+    endif()
+    run(eval --map ${_map} --policy ${POLICIES}/${_file} ${_team_args} --sample --episodes 3 --seed 2024 --json)
+    string(JSON _agents GET "${_out}" agents)
+    string(JSON _coverage GET "${_out}" mean_coverage)
+    run(eval --map ${_map} --agents ${_team} --planner random --episodes 3 --seed 2024 --json)
+    string(JSON _random GET "${_out}" mean_coverage)
+    if(_recipe STREQUAL "best")
+      set(_floor 99)
+    else()
+      string(REGEX REPLACE "\\..*" "" _floor "${_random}")
+      math(EXPR _floor "${_floor} + 10")
+    endif()
+    if(NOT _agents EQUAL _team OR _coverage LESS _floor)
+      message(FATAL_ERROR "${_file}: ${_agents} robots, mean coverage ${_coverage} on validation/${_at_size}_1 "
+        "(at least ${_floor} expected; random actions ${_random})")
+    endif()
+  endforeach()
 endforeach()
 message("${_count} shipped policies: ok")
