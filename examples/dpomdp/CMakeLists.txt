@@ -75,6 +75,12 @@ set(_two_step_flags --horizon 2 --steps 24000 --set epsilon_start=1 --set epsilo
 decpomdp_add_program_test(example:dpomdp:train_qmix_two_step
   COMMAND ${_dpomdp} train ${_two_step} --algo qmix ${_two_step_flags}
   EXPECT "algorithm: qmix\n.*value: 8.000000\noptimum: 8.000000\ngap: 0.000000\n")
+# Dec-Tiger at horizon 3 with observation histories: VDN with feed-forward agents and one
+# episode per environment between gradient steps reaches the optimum (docs/dpomdp.md).
+decpomdp_add_program_test(example:dpomdp:train_vdn_dectiger
+  COMMAND ${_dpomdp} train ${PROJECT_SOURCE_DIR}/tests/model/data/dectiger.dpomdp --horizon 3 --memory history
+    --algo vdn --steps 400000 --set recurrent=0 --set steps=3 --seed 2
+  EXPECT "algorithm: vdn\n.*value: 5.190812\noptimum: 5.190812\ngap: 0.000000\n")
 decpomdp_add_program_test(example:dpomdp:compare_value_two_step
   COMMAND ${_dpomdp} compare ${_two_step} --algos qmix,vdn --seeds 3 ${_two_step_flags}
     --out ${CMAKE_CURRENT_BINARY_DIR}/compare_two_step
