@@ -47,6 +47,7 @@
 #include "decpomdp/nn/mlp.hpp"
 #include "decpomdp/nn/serialize.hpp"
 #include "decpomdp/ppo/actors.hpp"
+#include "decpomdp/ppo/batches.hpp"
 #include "decpomdp/ppo/config.hpp"
 #include "decpomdp/ppo/critic.hpp"
 #include "decpomdp/ppo/gae.hpp"
@@ -713,7 +714,7 @@ class PPO {
   // when the minibatch's approximate KL passes 1.5 x target_kl.
   bool minibatch_step(std::size_t g, std::span<const std::size_t> picked, ThreadPool& pool, UpdateSums& sums) {
     const std::size_t m = picked.size() * sequence_length();
-    gather(picked);
+    gather_sequences(rollout_, picked, sequence_length(), chunk, minibatch_);
     const double inv_m = 1.0 / static_cast<double>(m);
     const ShardLosses losses = minibatch_gradient(g, m, inv_m, pool);
     if (config_.target_kl > 0 && losses[3] * inv_m > 1.5 * config_.target_kl) return false;
@@ -763,7 +764,7 @@ class PPO {
   // The means an update reports.
   [[nodiscard]] UpdateStats update_stats(const UpdateSums& sums, std::uint64_t epochs) const {
     UpdateStats out;
-    out.explained_variance = explained_variance();
+    out.explained_variance = ppo::explained_variance(rollout_);
     out.gradient_steps = sums.steps;
     if (sums.samples > 0) {
       const auto [policy, value, entropy, kl, clipped] = sums.losses;
@@ -868,99 +869,18 @@ class PPO {
     group_->gather_ranges(std::span<float>(rollout_.estimates).subspan(base), column_bounds_, 1);
   }
 
-  // Network group g's samples (indices_) and its training sequences (sequences_: each
-  // named by its first sample, one of the first steps of its L; single samples for
-  // feed-forward networks); updates the group's value normaliser with their returns, then
-  // writes their targets and (normalised) advantages.
+  // Network group g's samples and training sequences (indices_, sequences_); updates the
+  // group's value normaliser with their returns, then writes their targets and advantages.
   void prepare_group(std::size_t g) {
-    Rollout& r = rollout_;
-    indices_.clear();
-    for (std::size_t t = 0; t < r.steps; ++t) {
-      for (std::size_t a = 0; a < r.agents; ++a) {
-        if (state_.actors.group_of(a) != g) continue;
-        for (std::size_t e = 0; e < r.envs; ++e) indices_.push_back(r.index(t, a, e));
-      }
-    }
-    sequences_.clear();
-    for (std::size_t i : indices_) {
-      if ((i / r.per_step()) % sequence_length() == 0) sequences_.push_back(i);
-    }
-    group_values_.clear();
-    for (std::size_t i : indices_) group_values_.push_back(r.returns[i]);
-    if (config_.value_normalization) state_.value_norm[g].update(group_values_);
-    for (std::size_t i : indices_) r.targets[i] = static_cast<float>(state_.value_norm[g].normalize(r.returns[i]));
-    if (!config_.normalize_advantages || indices_.empty()) return;
-    double mean = 0.0;
-    for (std::size_t i : indices_) mean += r.advantages[i];
-    mean /= static_cast<double>(indices_.size());
-    double var = 0.0;
-    for (std::size_t i : indices_) var += (r.advantages[i] - mean) * (r.advantages[i] - mean);
-    const double sd = std::sqrt(var / static_cast<double>(indices_.size()));
-    for (std::size_t i : indices_) r.advantages[i] = static_cast<float>((r.advantages[i] - mean) / (sd + 1e-8));
+    group_samples(rollout_, state_.actors, g, sequence_length(), indices_, sequences_);
+    write_targets_and_advantages(rollout_, indices_, state_.value_norm[g], config_.value_normalization,
+                                 config_.normalize_advantages, group_values_);
   }
 
   // Whether the actor or the critic is recurrent.
   [[nodiscard]] bool recurrent() const noexcept { return config_.recurrent > 0 || config_.critic_recurrent > 0; }
   // Steps per training sequence: 1 when both networks are feed-forward.
   [[nodiscard]] std::size_t sequence_length() const noexcept { return recurrent() ? config_.recurrent_chunk : 1; }
-
-  // Lays out the picked sequences for the shards: shard k holds sequences [kq, (k+1)q) with
-  // q = chunk / L, time-major inside the shard (step t of its sequence s at column
-  // k * chunk + t * q_k + s, q_k the shard's sequence count). With L = 1 minibatch column j
-  // is sample picked[j].
-  void gather(std::span<const std::size_t> picked) {
-    const Rollout& r = rollout_;
-    const std::size_t L = sequence_length(), per_shard = chunk / L;
-    for (std::size_t j = 0; j < picked.size() * L; ++j) {
-      const std::size_t sequence = j / L, t = j % L, shard = sequence / per_shard;
-      const std::size_t in_shard = std::min(per_shard, picked.size() - shard * per_shard);
-      const std::size_t i = picked[sequence] + t * r.per_step();
-      const std::size_t column = shard * chunk + t * in_shard + sequence % per_shard;
-      if (recurrent()) {
-        minibatch_.starts[column] = r.starts[i];
-        if (t == 0 && config_.recurrent > 0) minibatch_.memory.col(static_cast<Eigen::Index>(sequence)) = r.memory.col(static_cast<Eigen::Index>(i));
-        if (t == 0 && config_.critic_recurrent > 0) {
-          minibatch_.critic_memory.col(static_cast<Eigen::Index>(sequence)) = r.critic_memory.col(static_cast<Eigen::Index>(i));
-        }
-      }
-      put_sample(i, column);
-    }
-  }
-
-  // Copies sample i of the rollout into minibatch column j.
-  void put_sample(std::size_t i, std::size_t j) {
-    const Rollout& r = rollout_;
-    const std::size_t K = r.width;
-    const auto col = static_cast<Eigen::Index>(j);
-    minibatch_.actor_inputs.col(col) = r.actor_inputs.col(static_cast<Eigen::Index>(i));
-    minibatch_.critic_inputs.col(col) = r.critic_inputs.col(static_cast<Eigen::Index>(i));
-    std::copy_n(r.masks.begin() + static_cast<std::ptrdiff_t>(i * K), K,
-                minibatch_.masks.begin() + static_cast<std::ptrdiff_t>(j * K));
-    minibatch_.actions[j] = r.actions[i];
-    minibatch_.old_log_probs[j] = r.log_probs[i];
-    minibatch_.advantages[j] = r.advantages[i];
-    minibatch_.targets[j] = r.targets[i];
-    minibatch_.old_values[j] = r.values[i];
-  }
-
-  [[nodiscard]] double explained_variance() const {
-    const Rollout& r = rollout_;
-    const auto n = static_cast<double>(r.size());
-    double mean_y = 0.0, mean_d = 0.0;
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      mean_y += r.returns[i];
-      mean_d += r.returns[i] - r.estimates[i];
-    }
-    mean_y /= n;
-    mean_d /= n;
-    double var_y = 0.0, var_d = 0.0;
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      var_y += (r.returns[i] - mean_y) * (r.returns[i] - mean_y);
-      const double d = r.returns[i] - r.estimates[i] - mean_d;
-      var_d += d * d;
-    }
-    return var_y > 0.0 ? 1.0 - var_d / var_y : 0.0;
-  }
 
   Spaces spaces_;
   Config config_;

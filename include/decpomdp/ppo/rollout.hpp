@@ -92,7 +92,7 @@ struct Rollout {
 };
 
 /// @brief The samples of one minibatch, copied out of the Rollout in the order the
-/// gradient shards read them (see PPO's gather()).
+/// gradient shards read them (gather_sequences() in batches.hpp).
 struct Minibatch {
   nn::Matrix<float> actor_inputs;      ///< actor input per column
   nn::Matrix<float> critic_inputs;     ///< critic input per column
