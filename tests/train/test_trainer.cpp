@@ -167,6 +167,26 @@ TEST_CASE("Ctrl-C in the middle of an iteration drops it and keeps the last comp
   fs::remove_all(dir);
 }
 
+TEST_CASE("Ctrl-C in the middle of an iteration of a large state finishes the iteration and keeps it", "[train]") {
+  const fs::path dir = fresh_dir("midway_large");
+  SignalGoals signalling;
+  signalling.countdown = 64 + 30;  // step 30 of the second iteration
+  SignalGoals::sent() = false;
+  train::Options options = small_options(dir);
+  options.copied_state_limit = 0;  // every state counts as large: none is copied per iteration
+  auto trainer = goals_trainer<SignalGoals>(options, small_config(), signalling);
+  const train::Summary s = trainer.run(Budget{full});
+  CHECK(s.status == "interrupted");
+  CHECK(s.iterations == 2);  // the second iteration ran to its end
+  CHECK(fs::exists(train::checkpoint_path(dir, 2)));
+  CHECK(count_lines(read_text(dir / "progress.csv")) == 3);
+  auto resumed = goals_trainer<SignalGoals>(options);
+  resumed.resume(dir);
+  resumed.run(Budget{full});
+  CHECK(read_text(dir / "progress.csv") == reference_progress());
+  fs::remove_all(dir);
+}
+
 TEST_CASE("Damaged or mismatched checkpoints are clear errors", "[train]") {
   const fs::path dir = fresh_dir("damaged");
   goals_trainer(small_options(dir)).run(Budget{1024});

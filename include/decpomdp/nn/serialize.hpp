@@ -154,6 +154,14 @@ class Archive {
   /// @return true if present.
   [[nodiscard]] bool contains(std::string_view name) const { return sections_.find(name) != sections_.end(); }
 
+  /// @brief The bytes the sections' contents hold (the file adds its names and headers).
+  /// @return The sum of the sections' sizes.
+  [[nodiscard]] std::size_t content_size() const noexcept {
+    std::size_t total = 0;
+    for (const auto& [name, s] : sections_) total += s.data.size();
+    return total;
+  }
+
   /// @brief The names of all sections, in order.
   /// @return The names.
   [[nodiscard]] std::vector<std::string> names() const {

@@ -65,11 +65,16 @@ struct Options {
   std::uint64_t eval_max_steps = 100000;  ///< an evaluation episode longer than this is an error
   std::uint64_t checkpoint_interval = 10; ///< checkpoint every this many iterations (0 = only at the end)
   std::uint64_t keep_checkpoints = 3;     ///< newest checkpoints kept (0 = all)
+  /// Learner states of at most this many bytes are copied at every iteration's end, so that
+  /// an interrupt can drop a half-done iteration; a larger one (a value learner's replay
+  /// buffer) is taken only when a checkpoint needs it, and an interrupt waits for the
+  /// iteration's end
+  std::uint64_t copied_state_limit = std::uint64_t{64} << 20U;
   ProgressMode progress = ProgressMode::automatic;  ///< progress display
   bool overwrite = false;                 ///< start afresh in an output folder that holds a run
 
   /// @brief One help line per field, in field order.
-  static constexpr std::array<reflect::Help, 11> help{{
+  static constexpr std::array<reflect::Help, 12> help{{
       {"seed", "run seed: initialisation, sampling, shuffling and training episode seeds"},
       {"threads", "worker threads (0 = one per hardware thread); results do not depend on it"},
       {"output_dir", "folder for config.json, progress.csv, timing.csv, summary.json, checkpoints/ and policy.ckpt (empty: write nothing)"},
@@ -79,6 +84,7 @@ struct Options {
       {"eval_max_steps", "an evaluation episode longer than this is an error"},
       {"checkpoint_interval", "write a checkpoint every this many iterations (0 = only at the end)"},
       {"keep_checkpoints", "newest checkpoints kept on disk (0 = all)"},
+      {"copied_state_limit", "bytes of learner state copied at every iteration's end; a larger state waits for the iteration's end on an interrupt"},
       {"progress", "progress display: auto, bar, lines or none"},
       {"overwrite", "start afresh in an output folder that already holds a run"},
   }};
@@ -88,7 +94,8 @@ struct Options {
 
 /// @cond ADAPTATION
 BOOST_HANA_ADAPT_STRUCT(decpomdp::train::Options, seed, threads, output_dir, eval_interval, eval_episodes, eval_seed,
-                        eval_max_steps, checkpoint_interval, keep_checkpoints, progress, overwrite);
+                        eval_max_steps, checkpoint_interval, keep_checkpoints, copied_state_limit, progress,
+                        overwrite);
 /// @endcond
 
 namespace decpomdp::train {

@@ -338,10 +338,15 @@ class Trainer {
     nn::Archive boundary = snapshot_state();
     std::uint64_t checkpointed_iteration = last_checkpoint_iteration_;
     std::string status = "completed";
+    // A state too large to copy every iteration (a value learner's replay buffer) is not:
+    // the learner then runs every iteration to its end, and the state is taken when a
+    // checkpoint needs it. A smaller one is copied at each iteration's end, so that an
+    // interrupt can stop the learner within an iteration and drop the half-done part.
+    bool copy_each_iteration = boundary.content_size() <= options_.copied_state_limit;
     // Spread, the processes stop together at an iteration's end (a poll inside one would
     // need every process to see the signal at the same step).
-    const std::function<bool()> stop_within = [spread = group_->spread()] {
-      return !spread && InterruptGuard::interrupted();
+    const std::function<bool()> stop_within = [spread = group_->spread(), &copy_each_iteration] {
+      return !spread && copy_each_iteration && InterruptGuard::interrupted();
     };
     while (learner_.timesteps() < budget.timesteps) {
       if (group_->any(InterruptGuard::interrupted())) {
@@ -376,8 +381,13 @@ class Trainer {
                            format_number(report->update_seconds), format_number(eval_seconds),
                            format_number(steps_per_second)});
       }
-      boundary = snapshot_state();
-      if (writes() && options_.checkpoint_interval > 0 && report->iteration % options_.checkpoint_interval == 0) {
+      const bool checkpoint_due =
+          writes() && options_.checkpoint_interval > 0 && report->iteration % options_.checkpoint_interval == 0;
+      if (copy_each_iteration || checkpoint_due) {
+        boundary = snapshot_state();
+        copy_each_iteration = copy_each_iteration && boundary.content_size() <= options_.copied_state_limit;
+      }
+      if (checkpoint_due) {
         write_checkpoint(boundary);
         checkpointed_iteration = report->iteration;
       }
@@ -395,7 +405,6 @@ class Trainer {
     }
     if (status == "completed" && evaluator_.size() > 0 && (!last_eval_ || last_eval_iteration_ != learner_.iterations())) {
       note_evaluation(evaluate(), learner_.iterations());
-      boundary = snapshot_state();
     }
     elapsed_seconds_ = elapsed_before + seconds_since(session_start);
     Summary summary = make_summary(status);
@@ -637,11 +646,13 @@ class Trainer {
     return a;
   }
 
-  // The options that change what a run writes (not threads, the folder or the display):
-  // a resume must use the same.
+  // The options that change what a run writes (not threads, the folder, the display or when
+  // an interrupt may stop an iteration): a resume must use the same.
   [[nodiscard]] nlohmann::json output_options() const {
     nlohmann::json j = reflect::to_json(options_);
-    for (const char* free : {"seed", "threads", "output_dir", "progress", "overwrite"}) j.erase(free);  // the learner checks the seed
+    for (const char* free : {"seed", "threads", "output_dir", "progress", "overwrite", "copied_state_limit"}) {
+      j.erase(free);  // the learner checks the seed
+    }
     return j;
   }
 

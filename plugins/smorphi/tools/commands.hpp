@@ -136,6 +136,7 @@ struct TrainOptions : WorldFlags {
   std::uint64_t seed = 1;
   std::uint64_t eval_interval = 10;
   std::uint64_t eval_episodes = 2;
+  std::uint64_t checkpoint_interval = 10;  ///< iterations between checkpoints (0: at the end only)
   std::size_t imitate = 0;            ///< DAgger rounds from the greedy planner before PPO (0: none)
   std::size_t imitate_episodes = 32;  ///< episodes per DAgger round
   std::size_t imitate_epochs = 10;    ///< behaviour-cloning epochs after each round
@@ -150,6 +151,9 @@ struct TrainOptions : WorldFlags {
 /// Registers --imitate, --imitate-episodes, --imitate-epochs and --imitate-replay (DAgger from the greedy
 /// planner before PPO), shared by `train` and `compare`.
 void add_imitation_flags(CLI::App& command, TrainOptions& options);
+
+/// Registers --checkpoint-interval, shared by `train` and `compare`.
+void add_checkpoint_flag(CLI::App& command, TrainOptions& options);
 
 /// One (map size, robot count) of `--mix`.
 struct TeamSetting {

@@ -416,6 +416,7 @@ void add_compare_command(CLI::App& app) {
   c->add_option("--set", o->train.set, "Override a hyperparameter, FIELD=VALUE (repeatable)");
   add_world_flags(*c, o->train);
   add_imitation_flags(*c, o->train);
+  add_checkpoint_flag(*c, o->train);
   c->add_option("--eval-interval", o->train.eval_interval, "Evaluate on the training maps every this many iterations")
       ->capture_default_str()
       ->check(whole_number(false));

@@ -259,6 +259,7 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
   options.overwrite = o.overwrite;
   options.progress = o.quiet || !writer ? decpomdp::train::ProgressMode::none : decpomdp::train::ProgressMode::lines;
   options.eval_interval = o.eval_interval;
+  options.checkpoint_interval = o.checkpoint_interval;
   options.eval_episodes = o.eval_episodes;
 
   const fs::path dir = o.out;
@@ -391,6 +392,14 @@ void adopt_mix_setting(TrainOptions& o, const CLI::App& command) {
 
 }  // namespace
 
+void add_checkpoint_flag(CLI::App& c, TrainOptions& o) {
+  c.add_option("--checkpoint-interval", o.checkpoint_interval,
+               "Write a checkpoint every this many iterations (0: at the end only). A value learner's checkpoint "
+               "holds its replay buffer, hundreds of MB on Smorphi maps")
+      ->capture_default_str()
+      ->check(whole_number(false));
+}
+
 void add_imitation_flags(CLI::App& c, TrainOptions& o) {
   c.add_option("--imitate", o.imitate,
                "DAgger rounds from the greedy planner (which sees the whole world) before PPO; 0: none")
@@ -445,6 +454,7 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str()
       ->check(whole_number(false));
   add_imitation_flags(*c, *o);
+  add_checkpoint_flag(*c, *o);
   c->add_option("--mix", o->mix,
                 "DAgger over generated maps of several settings, SIZE:ROBOTS,... (e.g. 13:2,16:3,18:4,20:5): one "
                 "policy for every team (needs --generated, --neighbours, --imitate and --steps 0; the run's own "
