@@ -40,11 +40,11 @@ class PolicyController final : public Controller {
     policy_.begin_episode();
   }
 
-  /// @brief One action per robot from its own observation and mask.
+  /// @brief One action per robot from its own observation and mask. A policy that serves
+  /// any team (ppo::Actors::serves_any_team(): one shared network without agent ids, on a
+  /// team-invariant observation) acts for a team of any size.
   /// @param decision The observations and masks (the world state is not read).
   /// @param actions Receives the actions.
-  /// A policy that serves any team (ppo::Actors::serves_any_team(): one shared network
-  /// without agent ids, on a team-invariant observation) acts for a team of any size.
   /// @throws std::invalid_argument if the observation length differs from the policy's.
   void act(const Decision& decision, std::span<int> actions) override {
     if (actions.size() != policy_.spaces().agents && policy_.actors().serves_any_team()) {
