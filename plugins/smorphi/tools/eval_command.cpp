@@ -76,15 +76,16 @@ void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, 
     }
   };
   const auto count = [&](const char* flag) { return command.count(flag) > 0; };
-  // A policy of the team-invariant observation acts for any team: --agents may differ.
-  if (trained.contains("agents")) {  // files without "neighbours" have the paper's layout
+  if (trained.contains("agents")) {
+    // Files without "neighbours" have the paper's layout. A policy of the team-invariant
+    // layout acts for any team: a given --agents may differ from its own.
     const nlohmann::json neighbours = trained.value("neighbours", nlohmann::json(0));
     agree("--neighbours", count("--neighbours"), f.neighbours, neighbours);
     f.neighbours = neighbours.get<std::size_t>();
-  }
-  if (trained.contains("agents") && !(f.neighbours > 0 && count("--agents"))) {
-    agree("--agents", count("--agents"), f.agents, trained["agents"]);
-    f.agents = trained["agents"].get<std::size_t>();
+    if (!(f.neighbours > 0 && count("--agents"))) {
+      agree("--agents", count("--agents"), f.agents, trained["agents"]);
+      f.agents = trained["agents"].get<std::size_t>();
+    }
   }
   if (trained.contains("mask")) {
     const std::string mode = trained["mask"].get<std::string>();

@@ -44,9 +44,9 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cstdlib>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -407,9 +407,8 @@ class MapReconstruction {
       if (options_.share_shapes) out[l.shapes + shapes * slot + other.shape] = 1.0f;
     }
     if (const auto target = nearest_uncovered(state, robot)) {
-      const Cell a = state.poses[robot].anchor;
-      out[l.nearest] = static_cast<float>(target->x - a.x) * sx;
-      out[l.nearest + 1] = static_cast<float>(target->y - a.y) * sy;
+      out[l.nearest] = static_cast<float>(target->x - own_anchor.x) * sx;
+      out[l.nearest + 1] = static_cast<float>(target->y - own_anchor.y) * sy;
     } else {
       out[l.nearest + 2] = 1.0f;
     }
