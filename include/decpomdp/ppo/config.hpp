@@ -109,6 +109,20 @@ static_assert(reflect::help_matches<Config>(), "Config::help must list every fie
   return (config.batch_size + config.num_envs - 1) / std::max<std::size_t>(config.num_envs, 1);
 }
 
+/// @brief Whether the actor or the critic is recurrent.
+/// @param config The hyperparameters.
+/// @return True if either network has a GRU.
+[[nodiscard]] inline bool has_recurrence(const Config& config) noexcept {
+  return config.recurrent > 0 || config.critic_recurrent > 0;
+}
+
+/// @brief Steps per training sequence: `recurrent_chunk`, or 1 when both networks are feed-forward.
+/// @param config The hyperparameters.
+/// @return The sequence length.
+[[nodiscard]] inline std::size_t sequence_length(const Config& config) noexcept {
+  return has_recurrence(config) ? config.recurrent_chunk : 1;
+}
+
 /// @brief Checks that the hyperparameters make sense.
 /// @param config The hyperparameters.
 /// @throws std::invalid_argument naming the first bad field and its value.
