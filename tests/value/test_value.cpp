@@ -1,9 +1,13 @@
 // VDN and QMIX as Algorithms: they plug into the Trainer, resume exactly (replay buffer,
 // unfinished episodes and exploration included), give the same run for any thread count,
 // explore only allowed actions and refuse a foreign checkpoint.
+#include <algorithm>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -63,12 +67,21 @@ train::Options options_in(const fs::path& dir, std::size_t threads = 1) {
   return o;
 }
 
-template <class A>
-train::Trainer<dm::DecPomdpEnv, A> trainer(const train::Options& options) {
-  const decpomdp::value::Config c = small_config();
-  return train::Trainer<dm::DecPomdpEnv, A>(std::vector<dm::DecPomdpEnv>(c.num_envs, two_step()),
-                                            std::vector<dm::DecPomdpEnv>(1, two_step()), c, options);
+template <class A, class Env = dm::DecPomdpEnv>
+train::Trainer<Env, A> trainer(const train::Options& options, const decpomdp::value::Config& c = small_config()) {
+  return train::Trainer<Env, A>(std::vector<Env>(c.num_envs, Env(two_step())), std::vector<Env>(1, Env(two_step())), c,
+                                options);
 }
+
+// The two-step game with another global state: the true one-hot shifted by one step, so
+// that the state no longer says which game is played; the observations are unchanged.
+struct ShiftedState : dm::DecPomdpEnv {
+  explicit ShiftedState(dm::DecPomdpEnv env) : dm::DecPomdpEnv(std::move(env)) {}
+  void state(std::span<float> out) const {
+    dm::DecPomdpEnv::state(out);
+    std::rotate(out.begin(), out.begin() + 1, out.end());
+  }
+};
 
 std::string read_text(const fs::path& p) { return model_test::read_text(p); }
 
@@ -102,6 +115,27 @@ TEST_CASE("QMIX gives the same run for any thread count", "[value][train]") {
   CHECK(one.learner().actors().net(0).parameters == two.learner().actors().net(0).parameters);
   const auto& a = one.learner().networks().mixer.nets, &b = two.learner().networks().mixer.nets;
   for (std::size_t k = 0; k < a.size(); ++k) CHECK(a[k].parameters == b[k].parameters);
+}
+
+TEST_CASE("QMIX with mix_observations conditions its mixer on the joint observation, never the global state",
+          "[value][train]") {
+  decpomdp::value::Config c = small_config();
+  const auto run = [&]<class Env>(std::type_identity<Env>) {
+    auto t = trainer<QMIX, Env>(options_in({}), c);
+    t.run(decpomdp::Budget{240});
+    REQUIRE(t.learner().gradient_steps() > 0);
+    std::vector<decpomdp::nn::Vector<float>> parameters{t.learner().actors().net(0).parameters};
+    for (const auto& net : t.learner().networks().mixer.nets) parameters.push_back(net.parameters);
+    return parameters;
+  };
+  const auto true_state = std::type_identity<dm::DecPomdpEnv>{};
+  const auto other_state = std::type_identity<ShiftedState>{};
+  CHECK(run(true_state) != run(other_state));  // the default mixer reads the state
+  c.mix_observations = true;
+  CHECK(run(true_state) == run(other_state));
+  const auto env = two_step();
+  QMIX q(decpomdp::ppo::spaces_of(env), c, 1, 1);
+  CHECK(q.networks().mixer.spec.state_size == env.num_agents() * env.observation_size());
 }
 
 TEST_CASE("Value learners explore only the actions an agent has", "[value]") {

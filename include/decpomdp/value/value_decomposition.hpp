@@ -78,8 +78,9 @@ struct Config {
   std::size_t recurrent = 64;                  ///< width of the agent network's GRU (0: feed-forward)
   std::size_t mixing_embed = 32;               ///< QMIX: width of the mixing layer
   std::size_t hypernet_hidden = 64;            ///< QMIX: hidden width of the weight hypernetworks
+  bool mix_observations = false;               ///< QMIX: condition the mixer on the joint observation, not the global state
   /// @brief One help line per field, in field order.
-  static constexpr std::array<reflect::Help, 17> help{{
+  static constexpr std::array<reflect::Help, 18> help{{
       {"num_envs", "environments stepped together"},
       {"steps", "steps per environment and iteration"},
       {"updates", "gradient steps per iteration"},
@@ -97,6 +98,7 @@ struct Config {
       {"recurrent", "width of the agent network's GRU (0: feed-forward)"},
       {"mixing_embed", "QMIX: width of the mixing layer"},
       {"hypernet_hidden", "QMIX: hidden width of the weight hypernetworks"},
+      {"mix_observations", "QMIX: condition the mixer on the joint observation, not the global state"},
   }};
 };
 
@@ -125,7 +127,8 @@ struct Update {
 /// @cond ADAPTATION
 BOOST_HANA_ADAPT_STRUCT(decpomdp::value::Config, num_envs, steps, updates, batch_episodes, buffer_episodes, gamma,
                         learning_rate, max_grad_norm, epsilon_start, epsilon_finish, epsilon_anneal_steps,
-                        target_interval, double_q, hidden, recurrent, mixing_embed, hypernet_hidden);
+                        target_interval, double_q, hidden, recurrent, mixing_embed, hypernet_hidden,
+                        mix_observations);
 BOOST_HANA_ADAPT_STRUCT(decpomdp::value::Update, loss, q_taken, target, grad_norm, epsilon, buffer);
 /// @endcond
 
@@ -373,8 +376,22 @@ class ValueDecomposition {
     hidden.recurrent = c.recurrent;
     ppo::Actors agents(spaces, /*share_parameters=*/true, /*agent_id=*/true, hidden, init);
     agents.set_greedy_only(true);
-    MixerSpec mixer{M, spaces.agents, spaces.state_size, c.mixing_embed, c.hypernet_hidden};
+    MixerSpec mixer{M, spaces.agents, mixer_input_size(spaces, c), c.mixing_embed, c.hypernet_hidden};
     return {std::move(agents), make_mixer<float>(mixer, init)};
+  }
+
+  // What the mixer is conditioned on: the global state, or with mix_observations every
+  // agent's observation of the same frame (what the team could share; no hidden state).
+  static std::size_t mixer_input_size(const ppo::Spaces& spaces, const Config& c) {
+    return c.mix_observations ? spaces.agents * spaces.observation_size : spaces.state_size;
+  }
+
+  // The mixer's input at frame t of an episode: the global state, or every agent's
+  // observation (mix_observations).
+  Eigen::Map<const nn::Vector<float>> mixer_input(const Episode& ep, std::size_t t) const {
+    const std::size_t width = online_.mixer.spec.state_size;
+    const float* frame = (config_.mix_observations ? ep.observations.data() : ep.states.data()) + t * width;
+    return {frame, static_cast<Eigen::Index>(width)};
   }
 
   nlohmann::json meta() const {
@@ -484,10 +501,10 @@ class ValueDecomposition {
     const auto k_count = static_cast<Eigen::Index>(samples);
     taken_.resize(static_cast<Eigen::Index>(n), k_count);
     next_.resize(static_cast<Eigen::Index>(n), k_count);
-    states_.resize(static_cast<Eigen::Index>(std::max<std::size_t>(shape_.state, 1)), k_count);
-    next_states_.resize(states_.rows(), k_count);
-    states_.setZero();
-    next_states_.setZero();
+    // What the mixer is conditioned on, per sample (QMIX; VDN's sum reads nothing).
+    const std::size_t mixer_rows = M == Mixing::qmix ? online_.mixer.spec.state_size : 0;
+    states_.setZero(static_cast<Eigen::Index>(std::max<std::size_t>(mixer_rows, 1)), k_count);
+    next_states_.setZero(states_.rows(), k_count);
     std::vector<float> rewards(samples), bootstrap(samples);
     std::vector<Eigen::Index> taken_rows(samples * n);
     std::vector<Eigen::Index> columns(samples * n);
@@ -507,9 +524,9 @@ class ValueDecomposition {
           const int best = nn::greedy<float>(std::span<const float>(chooser, width), mask_);
           next_(static_cast<Eigen::Index>(a), k) = target_q(best, next_col);
         }
-        for (std::size_t i = 0; i < shape_.state; ++i) {
-          states_(static_cast<Eigen::Index>(i), k) = ep.states[t * shape_.state + i];
-          next_states_(static_cast<Eigen::Index>(i), k) = ep.states[(t + 1) * shape_.state + i];
+        if (mixer_rows > 0) {
+          states_.col(k) = mixer_input(ep, t);
+          next_states_.col(k) = mixer_input(ep, t + 1);
         }
         rewards[static_cast<std::size_t>(k)] = ep.rewards[t];
         bootstrap[static_cast<std::size_t>(k)] = ep.terminated && t + 1 == ep.length() ? 0.0f : 1.0f;
