@@ -50,12 +50,20 @@ if(TARGET smorphi)
                         "--mix;13:2,16:3;--neighbours;2;is DAgger alone \\(PPO takes one team per run\\): give --steps 0"
                         "--mix;13:2,16:3;--agents;2;the run's own setting is the largest team, 16:3 \\(leave --size and --agents out or give those\\)"
                         "--mix;13:2,16-3;expected SIZE:ROBOTS,... \\(e.g. 13:2,16:3\\), got the entry '16-3'"
-                        "--mix;13:2,9:3;SIZE must be in 11..64, got 9 in '9:3'")
+                        "--mix;13:2,9:3;SIZE must be in 11..64, got 9 in '9:3'"
+                        "--mix;13:2:;expected SIZE:ROBOTS,... \\(e.g. 13:2,16:3\\), got the entry '13:2:'")
     list(POP_BACK _bad _message)
     string(MAKE_C_IDENTIFIER "${_bad}" _name)
     decpomdp_add_program_test(smorphi:train_mix_rejects${_name} EXPECT_FAILURE
       COMMAND ${_smorphi} ${_mix} ${_bad}
       EXPECT "^smorphi: error: --mix: ${_message}\n$")
+  endforeach()
+  # A generated map set is exactly three numbers: no empty one before or after a colon.
+  foreach(_spec IN ITEMS "13:1001:20:" ":13:1001:20" "13::20")
+    string(MAKE_C_IDENTIFIER "${_spec}" _name)
+    decpomdp_add_program_test(smorphi:eval_generated_rejects${_name} EXPECT_FAILURE
+      COMMAND ${_smorphi} eval --generated ${_spec} --planner greedy --episodes 1 --seed 1
+      EXPECT "^smorphi: error: --generated: expected SIZE:FIRST:COUNT \\(e.g. 13:1001:20\\), got '${_spec}'\n$")
   endforeach()
   decpomdp_add_program_test(smorphi:train_bad_set EXPECT_FAILURE
     COMMAND ${_smorphi} train --size 13 --set rate=1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad

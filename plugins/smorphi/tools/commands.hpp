@@ -116,6 +116,11 @@ struct NamedMap {
   std::shared_ptr<const decpomdp::smorphi::MapData> data;
 };
 
+/// The unsigned decimal numbers of @p text separated by @p separator (`13:1001:20`), or
+/// nothing if an item is empty (a leading or trailing separator included), holds anything
+/// but digits or has more than 18 digits.
+std::optional<std::vector<std::uint64_t>> split_numbers(const std::string& text, char separator);
+
 /// `SIZE:FIRST:COUNT`: the generator's SIZE x SIZE maps of seeds FIRST..FIRST+COUNT-1, named
 /// `generated:SIZE:SEED`, analysed for @p shapes. Throws UsageError (naming @p flag) on a bad spec.
 std::vector<NamedMap> generated_maps(const std::string& spec, const std::string& flag,

@@ -3,6 +3,7 @@
 //
 // Several maps: the same episode seeds on each; the summary pools all episodes and each
 // map's own summary comes first.
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -317,21 +318,29 @@ std::vector<sm::RobotOptions> parse_fixed_shapes(const std::string& list, std::s
   return out;
 }
 
+std::optional<std::vector<std::uint64_t>> split_numbers(const std::string& text, char separator) {
+  std::vector<std::uint64_t> out;
+  for (std::size_t start = 0;;) {
+    const std::size_t end = text.find(separator, start);
+    const std::string item = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (item.empty() || item.size() > 18 || item.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    out.push_back(std::stoull(item));
+    if (end == std::string::npos) return out;
+    start = end + 1;
+  }
+}
+
 std::vector<NamedMap> generated_maps(const std::string& spec, const std::string& flag, const sm::ShapeSet& shapes) {
   const auto fail = [&] { return UsageError(flag + ": expected SIZE:FIRST:COUNT (e.g. 13:1001:20), got '" + spec + "'"); };
-  std::vector<std::uint64_t> parts;
-  std::stringstream in(spec);
-  for (std::string item; std::getline(in, item, ':');) {
-    if (item.empty() || item.size() > 18 || item.find_first_not_of("0123456789") != std::string::npos) throw fail();
-    parts.push_back(std::stoull(item));
-  }
-  if (parts.size() != 3 || parts[2] == 0 || parts[2] > 10000) throw fail();
-  if (parts[0] < 11 || parts[0] > 64) throw UsageError(flag + ": SIZE must be in 11..64, got " + std::to_string(parts[0]));
+  const std::optional<std::vector<std::uint64_t>> parts = split_numbers(spec, ':');
+  if (!parts || parts->size() != 3 || (*parts)[2] == 0 || (*parts)[2] > 10000) throw fail();
+  const auto [size, first, count] = std::array{(*parts)[0], (*parts)[1], (*parts)[2]};
+  if (size < 11 || size > 64) throw UsageError(flag + ": SIZE must be in 11..64, got " + std::to_string(size));
   std::vector<NamedMap> out;
-  for (std::uint64_t k = 0; k < parts[2]; ++k) {
+  for (std::uint64_t k = 0; k < count; ++k) {
     sm::GeneratorOptions g;
-    g.size = static_cast<int>(parts[0]);
-    g.seed = parts[1] + k;
+    g.size = static_cast<int>(size);
+    g.seed = first + k;
     out.push_back({"generated:" + std::to_string(g.size) + ":" + std::to_string(g.seed),
                    std::make_shared<const sm::MapData>(sm::generate_map(g), shapes)});
   }

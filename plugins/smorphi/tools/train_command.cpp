@@ -350,21 +350,16 @@ std::vector<TeamSetting> parse_mix(const std::string& list) {
   if (list.empty()) return out;
   std::stringstream in(list);
   for (std::string item; std::getline(in, item, ',');) {
-    const std::size_t colon = item.find(':');
-    const auto number = [](const std::string& text) {
-      if (text.empty() || text.size() > 3 || text.find_first_not_of("0123456789") != std::string::npos) return -1;
-      return std::stoi(text);
-    };
-    const int size = colon == std::string::npos ? -1 : number(item.substr(0, colon));
-    const int robots = colon == std::string::npos ? -1 : number(item.substr(colon + 1));
-    if (size < 0 || robots < 0) {
+    const std::optional<std::vector<std::uint64_t>> pair = split_numbers(item, ':');
+    if (!pair || pair->size() != 2) {
       throw UsageError("--mix: expected SIZE:ROBOTS,... (e.g. 13:2,16:3), got the entry '" + item + "'");
     }
+    const std::uint64_t size = (*pair)[0], robots = (*pair)[1];
     if (size < 11 || size > 64) throw UsageError("--mix: SIZE must be in 11..64, got " + std::to_string(size) + " in '" + item + "'");
     if (robots < 1 || robots > 64) {
       throw UsageError("--mix: ROBOTS must be in 1..64, got " + std::to_string(robots) + " in '" + item + "'");
     }
-    out.push_back({size, static_cast<std::size_t>(robots)});
+    out.push_back({static_cast<int>(size), static_cast<std::size_t>(robots)});
   }
   if (list.back() == ',') throw UsageError("--mix: empty entry at the end");
   return out;
