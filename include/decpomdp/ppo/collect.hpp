@@ -53,7 +53,7 @@ void check_envs(const Setup& setup, const VectorEnv<E>& envs) {
 // and for recurrent networks the states entering the step and the episode starts (spread,
 // every process writes every chunk from the shared observations).
 template <CriticInput Critic>
-void write_task_inputs(const Setup& setup, LearnerState& state, Workspace& w, const Task& task, std::size_t base,
+void write_task_inputs(const Setup& setup, const LearnerState& state, Workspace& w, const Task& task, std::size_t base,
                        std::span<const float> obs, std::span<const float> states,
                        std::span<const std::uint8_t> env_masks) {
   const std::size_t E = w.rollout.envs, A = w.rollout.agents, O = setup.spaces.observation_size,
@@ -121,7 +121,7 @@ void infer_task(const Setup& setup, LearnerState& state, Workspace& w, const Tas
 // observation continues its episode) and the last values. A recurrent critic runs one step
 // from its current state and keeps it.
 template <CriticInput Critic>
-void stage_values(const Setup& setup, LearnerState& state, Workspace& w, std::span<const std::size_t> columns,
+void stage_values(const Setup& setup, const LearnerState& state, Workspace& w, std::span<const std::size_t> columns,
                   std::span<const float> obs, std::span<const float> states, bool continuing, Scratch& s) {
   const std::size_t E = w.rollout.envs, A = w.rollout.agents, O = setup.spaces.observation_size,
                     S = setup.spaces.state_size;
