@@ -62,7 +62,15 @@ if(NOT _svg MATCHES "^<svg .*<polygon.*mappo.*ippo.*</svg>\n$")
   message(FATAL_ERROR "curves.svg lacks the bands or the legend")
 endif()
 
-# Again: every run is reused and the results are the same.
+# Again: every run is reused and the results are the same, also one recorded before a field
+# existed (its config.json lacks one, which the run had at its default).
+file(READ ${_dir}/mappo/seed-1/config.json _config)
+string(JSON _epsilon GET "${_config}" config adam_epsilon)
+if(NOT _epsilon EQUAL 1e-05)
+  message(FATAL_ERROR "the run's adam_epsilon is ${_epsilon}, not the default")
+endif()
+string(JSON _config REMOVE "${_config}" config adam_epsilon)
+file(WRITE ${_dir}/mappo/seed-1/config.json "${_config}")
 run(${_common})
 string(REGEX MATCHALL "reusing the completed run" _reused "${_err}")
 list(LENGTH _reused _reused)

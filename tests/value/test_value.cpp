@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <decpomdp/algorithms.hpp>
 #include <decpomdp/mappo.hpp>
@@ -197,6 +198,16 @@ TEST_CASE("A value learner refuses a bad config and another algorithm's checkpoi
   CHECK_THROWS_WITH(vdn.read_state(archive), Catch::Contains("another algorithm"));
   QMIX other_seed(spaces, small_config(), 2, 1);
   CHECK_THROWS_WITH(other_seed.read_state(archive), Catch::Contains("another algorithm, config or seed"));
+  decpomdp::value::Config mixing_observations = small_config();
+  mixing_observations.mix_observations = true;
+  QMIX other_config(spaces, mixing_observations, 1, 1);
+  CHECK_THROWS_WITH(other_config.read_state(archive), Catch::Contains("another algorithm, config or seed"));
+  // A state written before a config field existed ran with its default: it is read.
+  nlohmann::json meta = nlohmann::json::parse(archive.text("meta"));
+  meta["config"].erase("mix_observations");
+  archive.put_text("meta", meta.dump());
+  QMIX(spaces, small_config(), 1, 1).read_state(archive);
+  CHECK_THROWS_WITH(other_config.read_state(archive), Catch::Contains("another algorithm, config or seed"));
   QMIX same(spaces, small_config(), 1, 1);
   same.read_state(archive);
   CHECK(same.actors().net(0).parameters == qmix.actors().net(0).parameters);

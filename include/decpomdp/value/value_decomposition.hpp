@@ -301,7 +301,7 @@ class ValueDecomposition {
   /// @throws std::runtime_error naming the archive if it holds another algorithm, config or
   /// seed, or parts that do not fit.
   void read_state(const nn::Archive& archive) {
-    if (nlohmann::json::parse(archive.text("meta")) != meta()) archive.fail("was written by another algorithm, config or seed");
+    if (!written_by_this(archive)) archive.fail("was written by another algorithm, config or seed");
     Networks online{ppo::Actors::load(archive), online_.mixer};
     Networks target = online;
     nn::load_into(archive, "target/agent", target.agents.net(0));
@@ -396,6 +396,22 @@ class ValueDecomposition {
 
   nlohmann::json meta() const {
     return {{"algorithm", name()}, {"config", reflect::to_json(config_)}, {"seed", seed_}};
+  }
+
+  // Whether an archive's meta is this learner's; a config field added since the archive was
+  // written takes its default there (the behaviour it was written with).
+  bool written_by_this(const nn::Archive& archive) const {
+    try {
+      nlohmann::json stored = nlohmann::json::parse(archive.text("meta"));
+      Config config;
+      reflect::from_json(stored.at("config"), config, archive.source() + " config");
+      stored["config"] = reflect::to_json(config);
+      return stored == meta();
+    } catch (const nlohmann::json::exception&) {
+      return false;
+    } catch (const std::invalid_argument&) {
+      return false;
+    }
   }
 
   // Appends the current frame of environment e (or, at an episode's end, the final one) to

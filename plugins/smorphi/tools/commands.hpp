@@ -160,6 +160,10 @@ void add_imitation_flags(CLI::App& command, TrainOptions& options);
 /// Registers --checkpoint-interval, shared by `train` and `compare`.
 void add_checkpoint_flag(CLI::App& command, TrainOptions& options);
 
+/// The hyperparameters a run folder's config.json records for @p algo, where a field added
+/// since it was written takes its default (the behaviour the run had); null if it records none.
+nlohmann::json recorded_config(const std::string& algo, const nlohmann::json& recorded);
+
 /// One (map size, robot count) of `--mix`.
 struct TeamSetting {
   int size = 13;

@@ -128,7 +128,7 @@ RunState run_state(const TrainOptions& run) {
     const nlohmann::json seed = recorded.contains("options") ? recorded["options"].value("seed", nlohmann::json()) : nullptr;
     if (recorded.value("algorithm", nlohmann::json()) != wanted["algorithm"]) differs = "algorithm";
     else if (seed != wanted["seed"]) differs = "seed";
-    else if (recorded.value("config", nlohmann::json()) != wanted["config"]) differs = "hyperparameters";
+    else if (recorded_config(run.algo, recorded) != wanted["config"]) differs = "hyperparameters";
     else if (recorded.value("smorphi", nlohmann::json()) != wanted["smorphi"]) differs = "world settings (\"smorphi\")";
   }
   if (differs.empty()) {

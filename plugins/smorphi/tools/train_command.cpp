@@ -222,6 +222,16 @@ void check_same_world(const TrainOptions& o) {
 
 }  // namespace
 
+nlohmann::json recorded_config(const std::string& algo, const nlohmann::json& recorded) {
+  const nlohmann::json config = recorded.value("config", nlohmann::json());
+  if (!config.is_object()) return nullptr;
+  nlohmann::json out = decpomdp::with_any_algorithm(algo, []<class A>(std::type_identity<A>) {
+    return decpomdp::reflect::to_json(typename A::config_type{});
+  });
+  out.update(config);
+  return out;
+}
+
 nlohmann::json run_description(const TrainOptions& o) {
   return {{"algorithm", o.algo},
           {"seed", o.seed},
