@@ -6,8 +6,9 @@
 # buffer of 200 episodes (a Smorphi frame of two robots is about 6 KB); PPO its coverage
 # preset. Each run is evaluated on 20 freshly generated maps no run has seen (seeds 1001 to
 # 1020) and on the validation maps, 20 episodes per map, beside the greedy planner, through
-# `smorphi compare` (two calls: the value learners' --set fields are not PPO's), which reuses
-# finished runs.
+# `smorphi compare` (separate calls: the value learners' --set fields are not PPO's), which
+# reuses finished runs. A third call trains QMIX with its mixer on the agents' joint
+# observation instead of the global state (--set mix_observations=1).
 #
 #   scripts/value_learners.sh [RUNS_DIR]     (default runs/value_learners)
 #
@@ -27,5 +28,9 @@ for maps in generated:1001:20 validation; do
     > "$runs/value-${maps%%:*}.txt"
   "$smorphi" compare "${common[@]}" --algos mappo,ippo --eval-maps "$maps" --runs "$runs/ppo" \
     --out "$runs/ppo/eval-${maps%%:*}" > "$runs/ppo-${maps%%:*}.txt"
+  # QMIX with its mixer on the joint observation instead of the global state.
+  "$smorphi" compare "${common[@]}" --algos qmix --set steps=128 --set batch_episodes=16 \
+    --set buffer_episodes=200 --set mix_observations=1 --eval-maps "$maps" --runs "$runs/qmix-observations" \
+    --out "$runs/qmix-observations/eval-${maps%%:*}" > "$runs/qmix-observations-${maps%%:*}.txt"
 done
-cat "$runs"/{value,ppo}-generated.txt "$runs"/{value,ppo}-validation.txt
+cat "$runs"/{value,ppo,qmix-observations}-generated.txt "$runs"/{value,ppo,qmix-observations}-validation.txt
