@@ -166,14 +166,14 @@ inline void share_inference(const Setup& setup, LearnerState& state, Workspace& 
     const std::size_t t = distributed::block_of(w.tasks.size(), r, ranks).begin;
     if (t < w.tasks.size()) w.column_bounds[r] = w.tasks[t].begin;
   }
-  const auto share_columns = [&](nn::Matrix<float>& m, std::size_t first) {
+  const auto share_columns = [&](nn::Matrix<float>& m) {
     if (m.size() == 0) return;
     const auto rows = static_cast<std::size_t>(m.rows());
-    setup.group.gather_ranges(std::span<float>(m.data() + first * rows, R * rows), w.column_bounds, rows);
+    setup.group.gather_ranges(std::span<float>(m.data(), R * rows), w.column_bounds, rows);
   };
-  share_columns(w.step_logits, 0);
-  share_columns(state.memory, 0);
-  share_columns(state.critic_memory, 0);
+  share_columns(w.step_logits);
+  share_columns(state.memory);
+  share_columns(state.critic_memory);
   setup.group.gather_ranges(std::span<float>(w.rollout.values).subspan(base), w.column_bounds, 1);
   setup.group.gather_ranges(std::span<float>(w.rollout.estimates).subspan(base), w.column_bounds, 1);
 }
