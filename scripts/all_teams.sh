@@ -35,36 +35,8 @@ for seed in $(seq 1 "$seeds"); do
 done
 wait
 
-# One evaluation per line: SETTING MAPS WHO FLAGS...
-jobs=$runs/jobs.txt
-: > "$jobs"
-for setting in 13:2 16:3 18:4 20:5 24:6 32:8; do
-  size=${setting%:*} robots=${setting#*:}
-  maps=("generated:$size:1001:20")
-  [[ -f plugins/smorphi/maps/validation/${size}_1.map ]] && maps+=(validation)
-  for m in "${maps[@]}"; do
-    if [[ $m == validation ]]; then where=(--map plugins/smorphi/maps/validation/"${size}"_*.map); else where=(--generated "${m#generated:}"); fi
-    for seed in $(seq 1 "$seeds"); do
-      echo "$setting ${m%%:*} all-teams-$seed ${where[*]} --agents $robots --policy $runs/seed-$seed/policy.ckpt --sample" >> "$jobs"
-    done
-    shipped=plugins/smorphi/policies/${size}x${size}-${robots}-paper.ckpt
-    [[ -f $shipped ]] && echo "$setting ${m%%:*} paper-$size ${where[*]} --policy $shipped --sample" >> "$jobs"
-    echo "$setting ${m%%:*} greedy ${where[*]} --agents $robots --planner greedy --mask" >> "$jobs"
-  done
-done
-
-evaluate() {
-  local setting=$1 maps=$2 who=$3
-  shift 3
-  local out
-  out=$("$smorphi" eval "$@" --episodes 20 --seed 2024)
-  # Success from each map's rate (20 episodes each, so exact), not the pooled rate's 3 digits.
-  awk -v s="$setting" -v m="$maps" -v w="$who" '
-    $1 == "map" { r += $9; n++ } $1 == "mean_coverage" { c = $2 } $1 == "mean_steps" { t = $2 }
-    END { printf "%s\t%s\t%s\t%.2f\t%.2f\t%.1f\n", s, m, w, 100 * r / n, c, t }' <<< "$out"
-}
-export -f evaluate
-export smorphi
-printf 'setting\tmaps\twho\tsuccess %%\tcoverage %%\tsteps\n' > "$runs/results.tsv"
-xargs -P "$threads" -L 1 bash -c 'evaluate "$@"' _ < "$jobs" | sort -t$'\t' -k1,1V -k2,2 -k3,3 >> "$runs/results.tsv"
-column -t -s$'\t' "$runs/results.tsv"
+players=()
+for seed in $(seq 1 "$seeds"); do players+=("all-teams-$seed=$runs/seed-$seed/policy.ckpt"); done
+source scripts/lib/eval_jobs.sh
+write_eval_jobs "$runs/jobs.txt" paper "${players[@]}"
+run_eval_jobs "$runs/jobs.txt" "$runs/results.tsv"

@@ -116,6 +116,17 @@ concept SpreadsOver = requires(A& a, distributed::Group& group) { a.spread_over(
 template <class A>
 concept StartsFromActors = requires(A& a, const ppo::Actors& actors) { a.set_actors(actors); };
 
+/// @brief The algorithm trains teams of several sizes (Trainer::rotate_over): add_team()
+/// registers one by its spaces and iterate() takes the team's index after the stop test.
+/// @tparam A Candidate algorithm type.
+/// @tparam Env The environment type.
+template <class A, class Env>
+concept TrainsTeams = requires(A& a, const ppo::Spaces& spaces, VectorEnv<Env>& envs, ThreadPool& pool,
+                               const std::function<bool()>& stop, std::size_t team) {
+  { a.add_team(spaces) } -> std::convertible_to<std::size_t>;
+  a.iterate(envs, pool, stop, team);
+};
+
 /// @brief The VectorEnv options algorithm @p A asks for (global states written unless it
 /// says otherwise).
 /// @tparam A An algorithm type.

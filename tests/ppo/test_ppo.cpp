@@ -1,9 +1,8 @@
-#include <filesystem>
-#include <vector>
-
 #include <catch2/catch.hpp>
 
 #include <decpomdp/mappo.hpp>
+#include <filesystem>
+#include <vector>
 
 #include "ring.hpp"
 #include "tasks.hpp"
@@ -226,4 +225,78 @@ TEST_CASE("Recurrent training is a function of the seed, for any thread count", 
     CHECK(e.critic(0).spec.recurrent == 8);
     CHECK(same_networks(e, trained<IPPO>(tasks::Recall{}, c, 5, 2, 1024)));
   }
+}
+
+TEST_CASE("One learner trains teams of several sizes, each team as a learner of its size alone would",
+          "[ppo][teams][recurrent]") {
+  ppo::Config c = small();
+  c.recurrent = 8;
+  c.critic_recurrent = 4;
+  c.recurrent_chunk = 8;
+  c.minibatch_size = 96;
+  tasks::Goals three, two;
+  three.agents = 3;
+  two.agents = 2;
+  decpomdp::ThreadPool pool(1);
+  const auto vector_env = [&](const tasks::Goals& env, std::uint64_t seed) {
+    decpomdp::VectorEnv<tasks::Goals> v(std::vector<tasks::Goals>(c.num_envs, env), decpomdp::SeedTree{seed}, pool,
+                                        IPPO::vector_env_options(false));
+    v.reset();
+    return v;
+  };
+  IPPO mixed(three, c, 7);
+  REQUIRE(mixed.add_team(ppo::spaces_of(two)) == 1);
+  IPPO alone(two, c, 7);  // the same networks and generators: one shared network without agent ids
+  auto mixed_pairs = vector_env(two, 3), alone_pairs = vector_env(two, 3);
+  for (int i = 0; i < 2; ++i) {
+    REQUIRE(mixed.iterate(mixed_pairs, pool, {}, 1));
+    REQUIRE(alone.iterate(alone_pairs, pool, {}));
+  }
+  CHECK(same_networks(mixed, alone));  // the team's recurrent states were its own between its iterations
+  CHECK(mixed.actors().spaces().agents == 3);
+  CHECK(mixed.timesteps() == alone.timesteps());
+
+  // An iteration of the pairs leaves the own team's recurrent states as they were.
+  auto triples = vector_env(three, 4);
+  REQUIRE(mixed.iterate(triples, pool, {}));
+  decpomdp::nn::Archive before("before"), after("after");
+  mixed.write_state(before);
+  REQUIRE(mixed.iterate(mixed_pairs, pool, {}, 1));
+  mixed.write_state(after);
+  CHECK(before.get<float>("memory/actor") == after.get<float>("memory/actor"));
+  CHECK(before.get<float>("memory/critic") == after.get<float>("memory/critic"));
+  CHECK(before.get<float>("team/1/memory/actor") != after.get<float>("team/1/memory/actor"));
+
+  // The checkpoint holds both teams: a learner of the same teams continues alike; one of
+  // other teams refuses it.
+  const auto file = temp_file("teams");
+  mixed.save(file);
+  IPPO restored(three, c, 7);
+  restored.add_team(ppo::spaces_of(two));
+  restored.load(file);
+  auto restored_pairs = mixed_pairs;
+  REQUIRE(restored.iterate(restored_pairs, pool, {}, 1));
+  REQUIRE(mixed.iterate(mixed_pairs, pool, {}, 1));
+  CHECK(same_networks(mixed, restored));
+  IPPO one_team(three, c, 7);
+  CHECK_THROWS_WITH(one_team.load(file), Catch::Contains("teams [2] besides its own, this one has []"));
+  std::filesystem::remove(file);
+  CHECK_THROWS_WITH(mixed.iterate(triples, pool, {}, 2), Catch::Contains("team 2 was not added"));
+}
+
+TEST_CASE("Only learners whose networks take any team add teams", "[ppo][teams]") {
+  tasks::Goals three, two;
+  three.agents = 3;
+  two.agents = 2;
+  MAPPO mappo(three, small(), 1);  // its shared critic sees the agent's one-hot identity
+  CHECK_THROWS_WITH(mappo.add_team(ppo::spaces_of(two)),
+                    Catch::Contains("this critic cannot take teams of several sizes"));
+  ppo::Config with_ids = small();
+  with_ids.agent_id = true;
+  IPPO ids(three, with_ids, 1);
+  CHECK_THROWS_WITH(ids.add_team(ppo::spaces_of(two)), Catch::Contains("share one network without agent ids"));
+  IPPO ippo(three, small(), 1);
+  CHECK_THROWS_WITH(ippo.add_team(ppo::spaces_of(tasks::Picky{})), Catch::Contains("observations or actions differ"));
+  CHECK(ippo.add_team(ppo::spaces_of(two)) == 1);
+  CHECK(ippo.added_teams() == 1);
 }

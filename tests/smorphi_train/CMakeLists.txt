@@ -44,10 +44,12 @@ if(TARGET smorphi)
   add_test(NAME smorphi:all_teams
     COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DPOLICIES=${PROJECT_SOURCE_DIR}/plugins/smorphi/policies
       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/all_teams -P ${CMAKE_CURRENT_SOURCE_DIR}/all_teams.cmake)
-  # A --mix run is DAgger alone on generated maps into the team-invariant observation.
+  # A --mix run trains the team-invariant observation on generated maps, by DAgger, by PPO
+  # with a critic that takes any team (ippo), or both.
   set(_mix train --generated --imitate 1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad)
   foreach(_bad IN ITEMS "--mix;13:2,16:3;--steps;0;needs the team-invariant observation: give --neighbours K"
-                        "--mix;13:2,16:3;--neighbours;2;is DAgger alone \\(PPO takes one team per run\\): give --steps 0"
+                        "--mix;13:2,16:3;--neighbours;2;--algo;vdn;PPO across teams \\(--steps N\\) works with ippo, not vdn"
+                        "--mix;13:2,16:3;--neighbours;2;--algo;mappo;PPO::add_team: mappo's critic input has 1026 values for a team of 2 and 1553 for the learner's team of 3: this critic cannot take teams of several sizes \\(ippo's can\\)"
                         "--mix;13:2,16:3;--agents;2;the run's own setting is the largest team, 16:3 \\(leave --size and --agents out or give those\\)"
                         "--mix;13:2,16-3;expected SIZE:ROBOTS,... \\(e.g. 13:2,16:3\\), got the entry '16-3'"
                         "--mix;13:2,9:3;SIZE must be in 11..64, got 9 in '9:3'"
@@ -58,6 +60,9 @@ if(TARGET smorphi)
       COMMAND ${_smorphi} ${_mix} ${_bad}
       EXPECT "^smorphi: error: --mix: ${_message}\n$")
   endforeach()
+  decpomdp_add_program_test(smorphi:train_mix_rejects_nothing EXPECT_FAILURE
+    COMMAND ${_smorphi} train --generated --mix 13:2,16:3 --neighbours 2 --steps 0 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --mix: has nothing to train: give --imitate ROUNDS, a PPO budget --steps N, or both\n$")
   # A generated map set is exactly three numbers: no empty one before or after a colon.
   foreach(_spec IN ITEMS "13:1001:20:" ":13:1001:20" "13::20")
     string(MAKE_C_IDENTIFIER "${_spec}" _name)

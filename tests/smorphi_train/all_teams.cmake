@@ -38,3 +38,26 @@ execute_process(COMMAND ${SMORPHI} eval --generated 13:1:1 --agents 3 --policy $
 if(_rc EQUAL 0 OR NOT _err MATCHES "trained with --agents 2, not 3")
   message(FATAL_ERROR "a policy of the paper's observation took another team (${_rc}): ${_err}")
 endif()
+
+# PPO across the teams (ippo: a critic that takes any team), starting from the DAgger
+# policy: iterations take the settings in turn, the run's own first (progress.csv's team).
+run(train --generated --mix 13:2,16:3 --neighbours 2 --mask --algo ippo --start-from ${WORK}/mix/policy.ckpt
+  --set num_envs=2 --set batch_size=128 --set minibatch_size=64 --steps 512 --eval-interval 0 --seed 1 --threads 2
+  --quiet --out ${WORK}/mix-ppo)
+file(STRINGS ${WORK}/mix-ppo/progress.csv _rows)
+list(GET _rows 0 _header)
+list(GET _rows 2 _second)
+list(GET _rows 3 _third)
+if(NOT _header MATCHES ",team$" OR NOT _second MATCHES ",1$" OR NOT _third MATCHES ",0$")
+  message(FATAL_ERROR "progress.csv does not take the two teams in turn: ${_rows}")
+endif()
+function(expect_refused why)
+  execute_process(COMMAND ${SMORPHI} train --generated --mix 13:2,16:3 --neighbours 2 --mask ${ARGN}
+    --start-from ${WORK}/mix/policy.ckpt --steps 512 --seed 1 --quiet --out ${WORK}/refused
+    ERROR_VARIABLE _err RESULT_VARIABLE _rc)
+  if(_rc EQUAL 0 OR NOT _err MATCHES "${why}")
+    message(FATAL_ERROR "train ${ARGN} --start-from was not refused for '${why}' (${_rc}): ${_err}")
+  endif()
+endfunction()
+expect_refused("this critic cannot take teams of several sizes" --algo mappo)
+expect_refused("was trained in another world [(]/window: 6 before, 5 now[)]" --algo ippo --window 5)

@@ -2,6 +2,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,47 @@ TEST_CASE("A recurrent run resumed from a checkpoint mid-episode is bit-identica
   CHECK(read_text(dir / "progress.csv") == read_text(again / "progress.csv"));
   CHECK(resumed.learner().actors().net(0).parameters == uninterrupted.learner().actors().net(0).parameters);
   CHECK(resumed.learner().critic(0).parameters == uninterrupted.learner().critic(0).parameters);
+  fs::remove_all(dir);
+  fs::remove_all(again);
+}
+
+TEST_CASE("A run over teams of several sizes takes them in turn and resumes bit-identically", "[train][teams]") {
+  decpomdp::ppo::Config c = small_config();
+  c.recurrent = 8;
+  c.recurrent_chunk = 16;
+  c.minibatch_size = 128;
+  tasks::Goals three, two;
+  three.agents = 3;
+  two.agents = 2;
+  const auto trainer = [&](const fs::path& dir) {
+    auto t = goals_trainer<tasks::Goals, decpomdp::IPPO>(small_options(dir), c, three);
+    t.rotate_over({std::vector<tasks::Goals>(c.num_envs, two)});
+    return t;
+  };
+  const fs::path dir = fresh_dir("teams"), again = fresh_dir("teams_reference");
+  trainer(dir).run(Budget{768});  // iterations 1 to 3, a checkpoint after the second
+  auto resumed = trainer(dir);
+  resumed.resume(train::checkpoint_path(dir, 2));
+  resumed.run(Budget{1024});
+  auto uninterrupted = trainer(again);
+  uninterrupted.run(Budget{1024});
+  const std::string progress = read_text(again / "progress.csv");
+  CHECK(read_text(dir / "progress.csv") == progress);
+  CHECK(resumed.learner().actors().net(0).parameters == uninterrupted.learner().actors().net(0).parameters);
+  CHECK(resumed.learner().critic(0).parameters == uninterrupted.learner().critic(0).parameters);
+  // The team column: the own team (0), the pairs (1), in turn.
+  std::istringstream lines(progress);
+  std::string header, row;
+  std::getline(lines, header);
+  CHECK(header.substr(header.rfind(',') + 1) == "team");
+  std::vector<std::string> teams;
+  while (std::getline(lines, row)) teams.push_back(row.substr(row.rfind(',') + 1));
+  CHECK(teams == std::vector<std::string>{"0", "1", "0", "1"});
+  CHECK(read_text(again / "config.json").find("\"teams\"") != std::string::npos);
+  // A checkpoint of the rotation does not resume a run of one team.
+  auto one_team = goals_trainer<tasks::Goals, decpomdp::IPPO>(small_options(fresh_dir("teams_one")), c, three);
+  CHECK_THROWS_WITH(one_team.resume(dir), Catch::Contains("teams [2] besides its own"));
+  CHECK_THROWS_AS(resumed.rotate_over({}), std::logic_error);
   fs::remove_all(dir);
   fs::remove_all(again);
 }

@@ -140,15 +140,21 @@ class Actors {
   /// the same observation and mask here.
   /// @throws std::invalid_argument if the actors do not serve_any_team() or @p agents is 0.
   [[nodiscard]] Actors for_team(std::size_t agents) const {
+    Actors out = *this;
+    out.set_team(agents);
+    return out;
+  }
+  /// @brief As for_team(), in place: these actors now act for a team of @p agents agents.
+  /// @param agents The team's size.
+  /// @throws std::invalid_argument as for_team() does (the actors are then unchanged).
+  void set_team(std::size_t agents) {
     if (!serves_any_team() || agents == 0) {
       throw std::invalid_argument("Actors::for_team: " + std::to_string(agents) +
                                   " agents; only actors that share one network without agent ids, with the same "
                                   "actions for every agent, act for a team of another size");
     }
-    Actors out = *this;
-    out.spaces_.agents = agents;
-    out.spaces_.action_counts.assign(agents, spaces_.action_counts.front());
-    return out;
+    spaces_.action_counts.assign(agents, spaces_.action_counts.front());
+    spaces_.agents = agents;
   }
   /// @brief One network.
   /// @param group Its index.

@@ -50,6 +50,40 @@ struct LearnerState {
   [[nodiscard]] bool recurrent() const noexcept { return !starting.empty(); }
 };
 
+/// @brief Writes the recurrent networks' training states of a team's columns:
+/// "PREFIXmemory/actor", "PREFIXmemory/critic" and "PREFIXmemory/starting".
+/// @param archive The archive.
+/// @param prefix Prepended to the section names ("" for the learner's own team).
+/// @param memory The recurrent actor's states.
+/// @param critic_memory The recurrent critic's states.
+/// @param starting The columns whose next step starts an episode.
+inline void save_memory(nn::Archive& archive, const std::string& prefix, const nn::Matrix<float>& memory,
+                        const nn::Matrix<float>& critic_memory, std::span<const std::uint8_t> starting) {
+  const auto floats = [](const nn::Matrix<float>& m) {
+    return std::span<const float>(m.data(), static_cast<std::size_t>(m.size()));
+  };
+  archive.put<float>(prefix + "memory/actor", floats(memory));
+  archive.put<float>(prefix + "memory/critic", floats(critic_memory));
+  archive.put<std::uint8_t>(prefix + "memory/starting", starting);
+}
+
+/// @brief Reads what save_memory() wrote into buffers of the shapes they must have.
+/// @param archive The archive.
+/// @param prefix As given to save_memory().
+/// @param memory Receives the recurrent actor's states.
+/// @param critic_memory Receives the recurrent critic's states.
+/// @param starting Receives the starting flags.
+/// @throws std::runtime_error naming the archive if a section is missing or has another size.
+inline void load_memory(const nn::Archive& archive, const std::string& prefix, nn::Matrix<float>& memory,
+                        nn::Matrix<float>& critic_memory, std::span<std::uint8_t> starting) {
+  const auto floats = [](nn::Matrix<float>& m) {
+    return std::span<float>(m.data(), static_cast<std::size_t>(m.size()));
+  };
+  archive.get_into<float>(prefix + "memory/actor", floats(memory));
+  archive.get_into<float>(prefix + "memory/critic", floats(critic_memory));
+  archive.get_into<std::uint8_t>(prefix + "memory/starting", starting);
+}
+
 /// @brief Writes a learner state into an archive: the actors ("policy/..."), for each group
 /// g "critic/g", "adam/actor/g", "adam/critic/g" and "value_norm/g", the generators
 /// ("rng/..."), "counters" and, when recurrent, "memory/...".
@@ -68,14 +102,7 @@ inline void save(nn::Archive& archive, const LearnerState& state) {
   archive.put<std::uint64_t>("rng/sampling", std::span<const std::uint64_t>(state.sampling.state()));
   archive.put<std::uint64_t>("rng/shuffling", std::span<const std::uint64_t>(state.shuffling.state()));
   archive.put<std::uint64_t>("counters", std::vector<std::uint64_t>{state.iteration, state.timesteps, state.episodes});
-  if (state.recurrent()) {
-    const auto floats = [](const nn::Matrix<float>& m) {
-      return std::span<const float>(m.data(), static_cast<std::size_t>(m.size()));
-    };
-    archive.put<float>("memory/actor", floats(state.memory));
-    archive.put<float>("memory/critic", floats(state.critic_memory));
-    archive.put<std::uint8_t>("memory/starting", std::span<const std::uint8_t>(state.starting));
-  }
+  if (state.recurrent()) save_memory(archive, "", state.memory, state.critic_memory, state.starting);
 }
 
 /// @brief Reads a state written by save() into @p state, all or nothing: the sections must
@@ -113,12 +140,7 @@ inline void load_into(const nn::Archive& archive, LearnerState& state) {
   loaded.iteration = counters[0];
   loaded.timesteps = counters[1];
   loaded.episodes = counters[2];
-  if (loaded.recurrent()) {
-    const auto floats = [](nn::Matrix<float>& m) { return std::span<float>(m.data(), static_cast<std::size_t>(m.size())); };
-    archive.get_into<float>("memory/actor", floats(loaded.memory));
-    archive.get_into<float>("memory/critic", floats(loaded.critic_memory));
-    archive.get_into<std::uint8_t>("memory/starting", std::span<std::uint8_t>(loaded.starting));
-  }
+  if (loaded.recurrent()) load_memory(archive, "", loaded.memory, loaded.critic_memory, loaded.starting);
   state = std::move(loaded);  // everything was read and checked
 }
 

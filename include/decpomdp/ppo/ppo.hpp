@@ -21,20 +21,20 @@
 /// every process alike. So the determinism above holds for any split over processes too.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "decpomdp/concepts.hpp"
 #include "decpomdp/distributed/group.hpp"
@@ -178,12 +178,48 @@ class PPO {
   /// next step starts an episode. Call it after resetting the environments that iterate()
   /// steps (train() does); no-op for feed-forward networks.
   void reset_memory() {
-    const auto columns = static_cast<Eigen::Index>(spaces_.agents * config_.num_envs);
-    const auto actor = static_cast<Eigen::Index>(config_.recurrent), critic = static_cast<Eigen::Index>(config_.critic_recurrent);
-    state_.memory = nn::Matrix<float>::Zero(actor, actor > 0 ? columns : 0);
-    state_.critic_memory = nn::Matrix<float>::Zero(critic, critic > 0 ? columns : 0);
-    state_.starting.assign(has_recurrence(config_) ? static_cast<std::size_t>(columns) : 0, 1);
+    reset_memory(spaces_.agents, state_.memory, state_.critic_memory, state_.starting);
+    for (Team& t : teams_) reset_memory(t.spaces.agents, t.memory, t.critic_memory, t.starting);
   }
+
+  /// @brief Adds a team that iterate() may train on besides the learner's own, so that one
+  /// learner trains teams of several sizes (train::Trainer::rotate_over()). The networks,
+  /// optimisers, value normalisers, generators and counters are the learner's; the team
+  /// keeps its own buffers and the recurrent training states of its columns (checkpointed).
+  /// @param team The team's spaces: its agent count and global state may differ from the
+  /// learner's, its observations and actions may not.
+  /// @return The team's index for iterate() (1, 2, ...; 0 is the learner's own team).
+  /// @throws std::invalid_argument unless the actors serve any team (Actors::serves_any_team())
+  /// and the team's observations, actions and critic inputs have the learner's sizes.
+  std::size_t add_team(Spaces team) {
+    team.validate();
+    const auto refuse = [](const std::string& why) { throw std::invalid_argument("PPO::add_team: " + why); };
+    if (!state_.actors.serves_any_team()) {
+      refuse(
+          "only actors that share one network without agent ids, with the same actions for every agent, train "
+          "teams of several sizes");
+    }
+    const bool same_actions = std::all_of(team.action_counts.begin(), team.action_counts.end(),
+                                          [&](std::size_t c) { return c == spaces_.action_counts.front(); });
+    if (team.observation_size != spaces_.observation_size || team.action_width != spaces_.action_width ||
+        !same_actions) {
+      refuse("the team's observations or actions differ from the learner's (team " + to_json(team).dump() +
+             ", learner " + to_json(spaces_).dump() + ")");
+    }
+    const std::size_t inputs = Critic::input_size(team, config_), own = Critic::input_size(spaces_, config_);
+    if (inputs != own) {
+      refuse(std::string(name()) + "'s critic input has " + std::to_string(inputs) + " values for a team of " +
+             std::to_string(team.agents) + " and " + std::to_string(own) + " for the learner's team of " +
+             std::to_string(spaces_.agents) + ": this critic cannot take teams of several sizes (ippo's can)");
+    }
+    Team& t = teams_.emplace_back();
+    t.spaces = std::move(team);
+    reset_memory(t.spaces.agents, t.memory, t.critic_memory, t.starting);
+    return teams_.size();
+  }
+  /// @brief The teams added by add_team().
+  /// @return Their count (team indices run from 1 to it).
+  [[nodiscard]] std::size_t added_teams() const noexcept { return teams_.size(); }
 
   /// @brief The options a VectorEnv for this learner needs (global states only for a
   /// critic that reads them).
@@ -273,42 +309,52 @@ class PPO {
   /// @param pool The threads (the same pool @p envs steps on).
   /// @param stop Polled between steps and minibatches; when it returns true the iteration
   /// is abandoned half-done and nothing is returned (restore a saved state to continue).
+  /// @param team Which team @p envs are: 0 for the learner's own, else an index add_team()
+  /// returned (the environments then have that team's spaces).
   /// @return The iteration's report, or nothing if stopped.
+  /// @throws std::invalid_argument for a team that was not added.
   template <Environment E>
-  std::optional<IterationReport> iterate(VectorEnv<E>& envs, ThreadPool& pool, const std::function<bool()>& stop) {
-    using clock = std::chrono::steady_clock;
-    const auto start = clock::now();
-    EpisodeAccumulator episodes;
-    if (!collect<Critic>(setup(), state_, work_, envs, pool, episodes, stop)) return std::nullopt;
-    const auto collected = clock::now();
-    UpdateStats update_stats;
-    if (!update(setup(), state_, work_, pool, update_stats, stop)) return std::nullopt;
-    ++state_.iteration;
-    state_.timesteps += work_.rollout.steps * work_.rollout.envs;
-    const EpisodeStats training = episodes.stats();
-    state_.episodes += training.episodes;
-    IterationReport report;
-    report.iteration = state_.iteration;
-    report.timesteps = state_.timesteps;
-    report.episodes = state_.episodes;
-    report.training = training;
-    report.update = update_stats;
-    report.collect_seconds = std::chrono::duration<double>(collected - start).count();
-    report.update_seconds = std::chrono::duration<double>(clock::now() - collected).count();
-    return report;
+  std::optional<IterationReport> iterate(VectorEnv<E>& envs, ThreadPool& pool, const std::function<bool()>& stop,
+                                         std::size_t team = 0) {
+    if (team == 0) return iterate_on(setup(), work_, envs, pool, stop);
+    if (team > teams_.size()) {
+      throw std::invalid_argument("PPO::iterate: team " + std::to_string(team) + " was not added (" +
+                                  std::to_string(teams_.size()) + " teams were)");
+    }
+    Team& t = teams_[team - 1];
+    // The team's recurrent states and agent count stand in for the learner's own for the
+    // iteration, and go back however it ends.
+    const auto exchange = [&] {
+      std::swap(state_.memory, t.memory);
+      std::swap(state_.critic_memory, t.critic_memory);
+      std::swap(state_.starting, t.starting);
+    };
+    exchange();
+    state_.actors.set_team(t.spaces.agents);
+    const TeamRestorer restorer{[&] {
+      exchange();
+      state_.actors.set_team(spaces_.agents);
+    }};
+    return iterate_on(Setup{t.spaces, config_, *group_}, t.work, envs, pool, stop);
   }
 
   /// @brief Writes the full learner state into an archive: "meta" (JSON), the actors
-  /// ("policy/..."), critics, Adam states, value normalisers, generators and counters.
+  /// ("policy/..."), critics, Adam states, value normalisers, generators and counters, and
+  /// for each added team k its recurrent states ("team/k/memory/...").
   /// @param archive The archive.
   void write_state(nn::Archive& archive) const {
-    const nlohmann::json meta = {{"algorithm", std::string(name())},
-                                 {"library_version", std::string(version_string)},
-                                 {"config", reflect::to_json(config_)},
-                                 {"spaces", to_json(spaces_)},
-                                 {"seed", seed_}};
+    nlohmann::json meta = {{"algorithm", std::string(name())},
+                           {"library_version", std::string(version_string)},
+                           {"config", reflect::to_json(config_)},
+                           {"spaces", to_json(spaces_)},
+                           {"seed", seed_}};
+    if (!teams_.empty()) meta["teams"] = team_sizes();  // absent: one team, as before teams were added
     archive.put_text("meta", meta.dump());
     ppo::save(archive, state_);
+    for (std::size_t k = 0; k < teams_.size() && state_.recurrent(); ++k) {
+      const Team& t = teams_[k];
+      save_memory(archive, "team/" + std::to_string(k + 1) + "/", t.memory, t.critic_memory, t.starting);
+    }
   }
 
   /// @brief Restores a state written by write_state().
@@ -345,12 +391,30 @@ class PPO {
         archive.fail("was written by a run with seed " + std::to_string(stored_seed) + ", this run has seed " +
                      std::to_string(seed_));
       }
+      const auto stored_teams = meta.value("teams", std::vector<std::size_t>{});
+      if (stored_teams != team_sizes()) {
+        archive.fail("was written by a learner of the teams " + nlohmann::json(stored_teams).dump() +
+                     " besides its own, this one has " + nlohmann::json(team_sizes()).dump());
+      }
     } catch (const nlohmann::json::exception& e) {
       archive.fail(std::string("section 'meta': ") + e.what());
     } catch (const std::invalid_argument& e) {
       archive.fail(e.what());
     }
+    std::vector<Team> read(teams_.size());  // the teams' recurrent states, put in once everything is read
+    for (std::size_t k = 0; k < read.size() && state_.recurrent(); ++k) {
+      Team& t = read[k];
+      t.memory = teams_[k].memory;
+      t.critic_memory = teams_[k].critic_memory;
+      t.starting = teams_[k].starting;
+      load_memory(archive, "team/" + std::to_string(k + 1) + "/", t.memory, t.critic_memory, t.starting);
+    }
     ppo::load_into(archive, state_);
+    for (std::size_t k = 0; k < read.size() && state_.recurrent(); ++k) {
+      teams_[k].memory = std::move(read[k].memory);
+      teams_[k].critic_memory = std::move(read[k].critic_memory);
+      teams_[k].starting = std::move(read[k].starting);
+    }
   }
 
  private:
@@ -372,6 +436,64 @@ class PPO {
 
   [[nodiscard]] Setup setup() const noexcept { return Setup{spaces_, config_, *group_}; }
 
+  // One iteration of one team (iterate()).
+  template <Environment E>
+  std::optional<IterationReport> iterate_on(const Setup& setup, Workspace& work, VectorEnv<E>& envs, ThreadPool& pool,
+                                            const std::function<bool()>& stop) {
+    using clock = std::chrono::steady_clock;
+    const auto start = clock::now();
+    EpisodeAccumulator episodes;
+    if (!collect<Critic>(setup, state_, work, envs, pool, episodes, stop)) return std::nullopt;
+    const auto collected = clock::now();
+    UpdateStats update_stats;
+    if (!update(setup, state_, work, pool, update_stats, stop)) return std::nullopt;
+    ++state_.iteration;
+    state_.timesteps += work.rollout.steps * work.rollout.envs;
+    const EpisodeStats training = episodes.stats();
+    state_.episodes += training.episodes;
+    IterationReport report;
+    report.iteration = state_.iteration;
+    report.timesteps = state_.timesteps;
+    report.episodes = state_.episodes;
+    report.training = training;
+    report.update = update_stats;
+    report.collect_seconds = std::chrono::duration<double>(collected - start).count();
+    report.update_seconds = std::chrono::duration<double>(clock::now() - collected).count();
+    return report;
+  }
+
+  // Zeroed recurrent states for every column of a team of @p agents, each starting an episode.
+  void reset_memory(std::size_t agents, nn::Matrix<float>& memory, nn::Matrix<float>& critic_memory,
+                    std::vector<std::uint8_t>& starting) const {
+    const auto columns = static_cast<Eigen::Index>(agents * config_.num_envs);
+    const auto actor = static_cast<Eigen::Index>(config_.recurrent),
+               critic = static_cast<Eigen::Index>(config_.critic_recurrent);
+    memory = nn::Matrix<float>::Zero(actor, actor > 0 ? columns : 0);
+    critic_memory = nn::Matrix<float>::Zero(critic, critic > 0 ? columns : 0);
+    starting.assign(has_recurrence(config_) ? static_cast<std::size_t>(columns) : 0, 1);
+  }
+
+  [[nodiscard]] std::vector<std::size_t> team_sizes() const {
+    std::vector<std::size_t> sizes;
+    for (const Team& t : teams_) sizes.push_back(t.spaces.agents);
+    return sizes;
+  }
+
+  // A team besides the learner's own (add_team()): its spaces, its iteration buffers and the
+  // recurrent states of its columns.
+  struct Team {
+    Spaces spaces;
+    Workspace work;
+    nn::Matrix<float> memory;
+    nn::Matrix<float> critic_memory;
+    std::vector<std::uint8_t> starting;
+  };
+  // Runs its function when it goes out of scope.
+  struct TeamRestorer {
+    std::function<void()> run;
+    ~TeamRestorer() { run(); }
+  };
+
   Spaces spaces_;
   Config config_;
   std::uint64_t seed_ = 0;
@@ -380,6 +502,7 @@ class PPO {
   LearnerState state_;  // what it learns and carries between iterations (and checkpoints)
   Workspace work_;      // the buffers of an iteration: sized on the first one, reused, never checkpointed
   mutable ActWorkspace act_workspace_;
+  std::vector<Team> teams_;  // add_team(): team k is teams_[k - 1]
 };
 
 }  // namespace decpomdp::ppo

@@ -97,40 +97,44 @@ inline void prune_checkpoints(const std::filesystem::path& run_dir, std::uint64_
 /// "env/action_counts" (actions per environment) and "env/actions" (all, concatenated).
 /// @param archive The archive.
 /// @param snap The snapshot.
-inline void save(nn::Archive& archive, const VectorEnvSnapshot& snap) {
-  archive.put<std::uint64_t>("env/episodes_started", snap.episodes_started);
-  archive.put<double>("env/running_return", snap.running_return);
+/// @param prefix The sections' prefix instead of "env/" (for several VectorEnvs in one archive).
+inline void save(nn::Archive& archive, const VectorEnvSnapshot& snap, const std::string& prefix = "env/") {
+  archive.put<std::uint64_t>(prefix + "episodes_started", snap.episodes_started);
+  archive.put<double>(prefix + "running_return", snap.running_return);
   std::vector<std::uint64_t> counts;
   std::vector<std::int32_t> actions;
   for (const auto& a : snap.actions) {
     counts.push_back(a.size());
     actions.insert(actions.end(), a.begin(), a.end());
   }
-  archive.put<std::uint64_t>("env/action_counts", counts);
-  archive.put<std::int32_t>("env/actions", actions);
+  archive.put<std::uint64_t>(prefix + "action_counts", counts);
+  archive.put<std::int32_t>(prefix + "actions", actions);
 }
 
 /// @brief Reads a snapshot stored by save().
 /// @param archive The archive.
+/// @param prefix As given to save().
 /// @return The snapshot.
 /// @throws std::runtime_error naming the archive if the sections disagree.
-[[nodiscard]] inline VectorEnvSnapshot load_snapshot(const nn::Archive& archive) {
+[[nodiscard]] inline VectorEnvSnapshot load_snapshot(const nn::Archive& archive, const std::string& prefix = "env/") {
   VectorEnvSnapshot snap;
-  snap.episodes_started = archive.get<std::uint64_t>("env/episodes_started");
-  snap.running_return = archive.get<double>("env/running_return");
-  const auto counts = archive.get<std::uint64_t>("env/action_counts");
-  const auto actions = archive.get<std::int32_t>("env/actions");
+  snap.episodes_started = archive.get<std::uint64_t>(prefix + "episodes_started");
+  snap.running_return = archive.get<double>(prefix + "running_return");
+  const auto counts = archive.get<std::uint64_t>(prefix + "action_counts");
+  const auto actions = archive.get<std::int32_t>(prefix + "actions");
   if (counts.size() != snap.episodes_started.size() || snap.running_return.size() != snap.episodes_started.size()) {
-    archive.fail("the environment sections disagree on the number of environments");
+    archive.fail("the environment sections (" + prefix + ") disagree on the number of environments");
   }
   std::size_t at = 0;
   for (std::uint64_t c : counts) {
-    if (actions.size() - at < c) archive.fail("section 'env/actions' is shorter than 'env/action_counts' says");
+    if (actions.size() - at < c)
+      archive.fail("section '" + prefix + "actions' is shorter than '" + prefix + "action_counts' says");
     snap.actions.emplace_back(actions.begin() + static_cast<std::ptrdiff_t>(at),
                               actions.begin() + static_cast<std::ptrdiff_t>(at + c));
     at += c;
   }
-  if (at != actions.size()) archive.fail("section 'env/actions' is longer than 'env/action_counts' says");
+  if (at != actions.size())
+    archive.fail("section '" + prefix + "actions' is longer than '" + prefix + "action_counts' says");
   return snap;
 }
 

@@ -204,7 +204,8 @@ class Trainer {
   /// @param section Any JSON value.
   /// @throws std::invalid_argument for one of the trainer's keys.
   void describe_run(const std::string& name, nlohmann::json section) {
-    if (config_json().contains(name)) throw std::invalid_argument("Trainer::describe_run: '" + name + "' is the trainer's own");
+    if (config_json().contains(name) || name == "teams")
+      throw std::invalid_argument("Trainer::describe_run: '" + name + "' is the trainer's own");
     run_sections_[name] = std::move(section);
   }
   /// @brief Sets a function that adds fields to `summary.json` before it is written (one
@@ -230,6 +231,30 @@ class Trainer {
     group_ = &group;
     learner_.spread_over(group);
     envs_.spread_over(group);
+    for (VectorEnv<Env>& team : teams_) team.spread_over(group);
+  }
+
+  /// @brief Trains teams of other sizes too, with one learner: iteration i (counting from 0)
+  /// runs on the training environments given to the constructor when i is a multiple of
+  /// `teams.size() + 1`, else on `teams[i mod (teams.size() + 1) - 1]`. Each team's
+  /// environments keep their episodes between its iterations and are checkpointed; the
+  /// evaluations stay on the evaluation environments given to the constructor. Call it once,
+  /// before resume() or run().
+  /// @param teams For each team, exactly `config.num_envs` environments of equal spaces; the
+  /// learner decides which teams it can take (PPO: actors that serve any team, a critic whose
+  /// input does not grow with the team).
+  /// @throws std::logic_error after run() or resume() or a second call;
+  /// std::invalid_argument for a team the learner cannot take or of the wrong size.
+  void rotate_over(std::vector<std::vector<Env>> teams) requires TrainsTeams<Learner, Env> {
+    if (started_ || !teams_.empty())
+      throw std::logic_error("Trainer::rotate_over: call it once, before the run starts");
+    for (std::size_t k = 0; k < teams.size(); ++k) {
+      learner_.add_team(training_spaces(teams[k], config_, " for team " + std::to_string(k + 1)));
+      teams_.emplace_back(std::move(teams[k]),
+                          SeedTree{options_.seed}.stream(Stream::environments).child("team").child(k + 1), *pool_,
+                          vector_env_options_for<Learner>(true));
+      teams_.back().spread_over(*group_);
+    }
   }
 
   /// @brief Makes the output folder ready for a fresh run: refuses one that holds a run
@@ -322,6 +347,7 @@ class Trainer {
     if (!started_) {
       together([this] { prepare_output(); });
       envs_.reset();
+      for (VectorEnv<Env>& team : teams_) team.reset();
       started_ = true;
     }
     if (metric_names_.empty()) read_metric_names();
@@ -355,7 +381,7 @@ class Trainer {
       }
       const auto iteration_start = std::chrono::steady_clock::now();
       const std::uint64_t timesteps_before = learner_.timesteps();
-      const std::optional<report_type> report = learner_.iterate(envs_, *pool_, stop_within);
+      const std::optional<report_type> report = iterate(stop_within);
       if (!report) {
         restore(boundary);  // drop the half-done iteration
         status = "interrupted";
@@ -451,20 +477,24 @@ class Trainer {
   void save_checkpoint(const std::filesystem::path& file) { snapshot_state().write(file); }
 
  private:
-  static Learner make_learner(const std::vector<Env>& envs, const config_type& config, const Options& options) {
+  // The spaces of one team's training environments: exactly config.num_envs, of equal spaces.
+  static ppo::Spaces training_spaces(const std::vector<Env>& envs, const config_type& config, const std::string& team) {
     if (envs.size() != config.num_envs) {
       throw std::invalid_argument("Trainer: config.num_envs is " + std::to_string(config.num_envs) + " but " +
-                                  std::to_string(envs.size()) +
-                                  " training environments were given (train::replicate repeats a list)");
+                                  std::to_string(envs.size()) + " training environments were given" + team +
+                                  " (train::replicate repeats a list)");
     }
     const ppo::Spaces spaces = ppo::spaces_of(envs.front());
     for (std::size_t i = 1; i < envs.size(); ++i) {
       if (!(ppo::spaces_of(envs[i]) == spaces)) {
-        throw std::invalid_argument("Trainer: training environment " + std::to_string(i) +
+        throw std::invalid_argument("Trainer: training environment " + std::to_string(i) + team +
                                     " has other sizes than environment 0");
       }
     }
-    return Learner(spaces, config, options.seed, options.threads);
+    return spaces;
+  }
+  static Learner make_learner(const std::vector<Env>& envs, const config_type& config, const Options& options) {
+    return Learner(training_spaces(envs, config, ""), config, options.seed, options.threads);
   }
 
   // Runs @p work on every process; if it fails on any, it fails on all (distributed::together).
@@ -499,9 +529,19 @@ class Trainer {
             {"eval_envs", evaluator_.size()}};
   }
 
+  // config.json: the trainer's own fields, and the teams of rotate_over() when there are any.
+  nlohmann::json run_json() const {
+    nlohmann::json j = config_json();
+    if (!teams_.empty()) {
+      j["teams"] = nlohmann::json::array();
+      for (const VectorEnv<Env>& team : teams_) j["teams"].push_back(to_json(ppo::spaces_of(team.env(0))));
+    }
+    return j;
+  }
+
   void write_config() {
     if (metric_names_.empty()) read_metric_names();
-    nlohmann::json j = config_json();
+    nlohmann::json j = run_json();
     j.update(run_sections_);
     const std::string text = j.dump(2) + "\n";
     std::filesystem::create_directories(out());
@@ -522,6 +562,7 @@ class Trainer {
         for (const auto& m : metric_names_) h.push_back(p + "mean_" + m);
       }
     }
+    if (!teams_.empty()) h.emplace_back("team");  // rotate_over(): which team the iteration trained
     return h;
   }
 
@@ -566,6 +607,7 @@ class Trainer {
         metric_cells(*s, row);
       }
     }
+    if (!teams_.empty()) row.push_back(format_number((r.iteration - 1) % (teams_.size() + 1)));
     return row;
   }
 
@@ -632,6 +674,7 @@ class Trainer {
     nn::Archive a("checkpoint");
     learner_.write_state(a);
     save(a, envs_.snapshot());
+    for (std::size_t k = 0; k < teams_.size(); ++k) save(a, teams_[k].snapshot(), team_prefix(k + 1));
     a.put<std::uint64_t>("env/fingerprint", std::vector<std::uint64_t>{env_fingerprint()});
     const nlohmann::json meta = {{"format", "decpomdp-checkpoint"},
                                  {"num_envs", envs_.num_envs()},
@@ -657,15 +700,34 @@ class Trainer {
   }
 
   [[nodiscard]] std::uint64_t env_fingerprint() const {
-    return fingerprint({envs_.observations(), envs_.states()});
+    std::uint64_t h = fingerprint({envs_.observations(), envs_.states()});
+    for (const VectorEnv<Env>& team : teams_) h = mix64(h ^ fingerprint({team.observations(), team.states()}));
+    return h;
+  }
+
+  // Where team k's environment sections are in a checkpoint (team 0's: "env/").
+  static std::string team_prefix(std::size_t k) { return "team/" + std::to_string(k) + "/env/"; }
+
+  // One iteration on the team whose turn it is (rotate_over()).
+  std::optional<report_type> iterate(const std::function<bool()>& stop) {
+    if constexpr (TrainsTeams<Learner, Env>) {
+      const std::size_t team = learner_.iterations() % (teams_.size() + 1);
+      if (team > 0) return learner_.iterate(teams_[team - 1], *pool_, stop, team);
+    }
+    return learner_.iterate(envs_, *pool_, stop);
   }
 
   void restore(const nn::Archive& archive) {
     nlohmann::json meta;
     VectorEnvSnapshot snap;
-    together([&] { snap = read_learner(archive, meta); });
+    std::vector<VectorEnvSnapshot> team_snaps;
+    together([&] {
+      snap = read_learner(archive, meta);
+      for (std::size_t k = 0; k < teams_.size(); ++k) team_snaps.push_back(load_snapshot(archive, team_prefix(k + 1)));
+    });
     try {
       envs_.restore(snap);
+      for (std::size_t k = 0; k < teams_.size(); ++k) teams_[k].restore(team_snaps[k]);
     } catch (const std::exception& e) {
       archive.fail(std::string("the training environments cannot be put back where they were (are they the ones "
                                "the checkpoint was written with?): ") +
@@ -753,6 +815,7 @@ class Trainer {
   distributed::Group* group_ = &distributed::solo();
   Learner learner_;
   VectorEnv<Env> envs_;
+  std::vector<VectorEnv<Env>> teams_;  // rotate_over(): team k's environments are teams_[k - 1]
   Evaluator<Env> evaluator_;
   std::vector<std::string> metric_names_;
   nlohmann::json environment_;  // describe_environment(), saved with every policy file

@@ -146,7 +146,8 @@ struct TrainOptions : WorldFlags {
   std::size_t imitate_episodes = 32;  ///< episodes per DAgger round
   std::size_t imitate_epochs = 10;    ///< behaviour-cloning epochs after each round
   std::size_t imitate_replay = 0;     ///< rounds' worth of samples per epoch (0: all rounds' samples)
-  std::string mix;                    ///< `--mix SIZE:ROBOTS,...`: DAgger over generated maps of several settings
+  std::string mix;                    ///< `--mix SIZE:ROBOTS,...`: one policy trained over generated maps of several settings
+  std::string start_from;             ///< `--start-from POLICY`: PPO starts from this policy file's actors
   std::string out;
   std::string resume;  ///< run folder or checkpoint to continue
   bool overwrite = false;

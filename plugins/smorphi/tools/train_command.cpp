@@ -122,6 +122,7 @@ nlohmann::json world_section(const TrainOptions& o) {
     if (o.imitate_replay > 0) s["imitation"]["replay"] = o.imitate_replay;  // absent: older runs resume as before
   }
   if (!o.mix.empty()) s["mix"] = o.mix;  // absent: one setting, as in older runs
+  if (!o.start_from.empty()) s["start_from"] = o.start_from;
   s["time_limit"] = o.time_limit;
   return s;
 }
@@ -180,16 +181,44 @@ std::vector<sm::World> mix_worlds(const TrainOptions& o) {
   return out;
 }
 
-// A --mix run is DAgger alone, on generated maps, into a policy of the team-invariant
-// observation; PPO would need environments of several teams in one batch.
+// A --mix run trains one policy of the team-invariant observation on generated maps of
+// every setting: DAgger rounds mix the settings episode by episode, PPO iterations take
+// them in turn (train::Trainer::rotate_over), the run's own setting first.
 void check_mix(const TrainOptions& o) {
   const auto refuse = [](const std::string& why) { throw UsageError("--mix: " + why); };
   if (!o.generated) refuse("trains on generated maps: give --generated");
-  if (o.imitate == 0) refuse("trains by DAgger: give --imitate ROUNDS");
-  if (o.steps != 0) refuse("is DAgger alone (PPO takes one team per run): give --steps 0");
+  if (o.imitate == 0 && o.steps == 0)
+    refuse("has nothing to train: give --imitate ROUNDS, a PPO budget --steps N, or both");
   if (o.neighbours == 0) refuse("needs the team-invariant observation: give --neighbours K");
   if (!o.fixed_shapes.empty()) refuse("takes reconfigurable robots only (--fixed-shapes names one shape per robot)");
-  if (!o.resume.empty()) refuse("runs cannot be resumed (they hold no PPO state to continue)");
+  if (!o.resume.empty() && o.steps == 0) refuse("DAgger alone cannot be resumed (it holds no PPO state to continue)");
+}
+
+// The training worlds of the other settings of --mix, each replicated over the workers.
+std::vector<std::vector<sm::World>> other_teams(const TrainOptions& o, std::size_t num_envs) {
+  std::vector<std::vector<sm::World>> teams;
+  const std::vector<TeamSetting> settings = parse_mix(o.mix);
+  const std::vector<sm::World> worlds = mix_worlds(o);
+  for (std::size_t k = 0; k < settings.size(); ++k) {
+    if (settings[k].size == o.size && settings[k].robots == o.agents) continue;  // the run's own
+    teams.push_back(decpomdp::train::replicate(std::vector<sm::World>{worlds[k]}, num_envs));
+  }
+  return teams;
+}
+
+// --start-from: the actors of a policy file trained in this world (a team-invariant policy
+// of any team), for this run's team.
+decpomdp::ppo::Actors starting_actors(const TrainOptions& o) {
+  const decpomdp::train::Policy policy = decpomdp::train::Policy::load(o.start_from);
+  nlohmann::json recorded = policy.environment(), now = world_options_json(o);
+  if (o.neighbours > 0 && recorded.is_object()) recorded["agents"] = now["agents"];  // acts for any team
+  const std::string changed = decpomdp::train::first_difference(recorded, now);
+  if (!changed.empty()) {
+    throw UsageError("--start-from: " + o.start_from + " was trained in another world (" + changed +
+                     "); give the world flags it was trained with");
+  }
+  const decpomdp::ppo::Actors& actors = policy.actors();
+  return actors.spaces().agents == o.agents || !actors.serves_any_team() ? actors : actors.for_team(o.agents);
 }
 
 nlohmann::json read_json(const fs::path& path) {
@@ -275,9 +304,6 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
   const fs::path dir = o.out;
   TrainResult result;
   decpomdp::with_any_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
-    if (o.imitate > 0 && !decpomdp::StartsFromActors<A>) {
-      throw UsageError("--imitate trains a PPO actor: it works with mappo and ippo only, not " + o.algo);
-    }
     const typename A::config_type config = training_config<A>(o);
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
                                                    evaluation_worlds, config, options);
@@ -285,6 +311,17 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
       trainer.spread_over(group);
     } else if (group.size() > 1) {
       throw UsageError(o.algo + " runs in one process only (start it without mpirun)");
+    }
+    if (!o.mix.empty() && o.steps > 0) {
+      if constexpr (decpomdp::TrainsTeams<A, sm::World>) {
+        try {
+          trainer.rotate_over(other_teams(o, config.num_envs));
+        } catch (const std::invalid_argument& e) {
+          throw UsageError(std::string("--mix: ") + e.what());
+        }
+      } else {
+        throw UsageError("--mix: PPO across teams (--steps N) works with ippo, not " + o.algo);
+      }
     }
     trainer.describe_environment(world_options_json(o));
     // policy-best.ckpt: the best sampled coverage, the sampled return breaking ties.
@@ -301,9 +338,23 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
     if (!o.resume.empty()) {
       check_same_world(o);
       trainer.resume(o.resume);
-    } else if (o.imitate > 0) {
-      if constexpr (decpomdp::StartsFromActors<A>) imitate_greedy(o, o.mix.empty() ? worlds : mix_worlds(o), trainer, writer);
-      if (!evaluation_worlds.empty()) trainer.record_evaluation();  // the imitated policy is a candidate too
+    } else if (o.imitate > 0 || !o.start_from.empty()) {
+      if constexpr (decpomdp::StartsFromActors<A>) {
+        if (o.imitate > 0) {
+          imitate_greedy(o, o.mix.empty() ? worlds : mix_worlds(o), trainer, writer);
+        } else {
+          try {
+            trainer.start_from(starting_actors(o));
+          } catch (const std::invalid_argument& e) {
+            throw UsageError("--start-from: " + o.start_from + ": " + e.what() +
+                             " (give the --set network options it was trained with)");
+          }
+        }
+      } else {
+        throw UsageError(std::string(o.imitate > 0 ? "--imitate" : "--start-from") +
+                         " trains a PPO actor: it works with mappo and ippo only, not " + o.algo);
+      }
+      if (!evaluation_worlds.empty()) trainer.record_evaluation();  // the starting policy is a candidate too
     }
     // With a time limit, train in slices of ten iterations and stop after the first slice
     // that ends past the limit (the run is then reproducible only up to where it stopped).
@@ -460,10 +511,15 @@ void add_train_command(CLI::App& app) {
       ->check(whole_number(false));
   add_imitation_flags(*c, *o);
   add_checkpoint_flag(*c, *o);
-  c->add_option("--mix", o->mix,
-                "DAgger over generated maps of several settings, SIZE:ROBOTS,... (e.g. 13:2,16:3,18:4,20:5): one "
-                "policy for every team (needs --generated, --neighbours, --imitate and --steps 0; the run's own "
-                "setting, for its evaluations, is the largest team)");
+  c->add_option(
+      "--mix", o->mix,
+      "Train over generated maps of several settings, SIZE:ROBOTS,... (e.g. 13:2,16:3,18:4,20:5): one "
+      "policy for every team (needs --generated and --neighbours; DAgger rounds mix the settings, PPO "
+      "iterations (ippo) take them in turn; the run's own setting, for its evaluations, is the largest team)");
+  c->add_option("--start-from", o->start_from,
+                "Start PPO from this policy file's actors (trained in the same world; --set the network options it "
+                "was trained with)")
+      ->excludes("--imitate");
   c->add_option("--out", o->out, "Run folder")->required();
   c->add_option("--resume", o->resume, "Continue the run of this folder (or checkpoint) with the same settings");
   c->add_flag("--overwrite", o->overwrite, "Start afresh in an output folder that already holds a run (its checkpoints are deleted)");
