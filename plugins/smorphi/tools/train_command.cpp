@@ -1,7 +1,7 @@
 // smorphi train [--map FILE | --size 13|16|18|20 [--generated]] [--agents N] [--algo mappo|ippo|vdn|qmix]
 //               [--preset NAME] [--set FIELD=VALUE]... [--steps N] [--threads T] [--seed S]
-//               [world flags] [--imitate ROUNDS [--imitate-episodes E] [--imitate-epochs K] [--imitate-replay R]]
-//               [--time-limit S] --out DIR [--resume DIR | --overwrite]
+//               [world flags] [--imitate ROUNDS [--imitate-episodes E] [--imitate-epochs K] [--imitate-replay R]
+//               | --start-from POLICY] [--mix SIZE:ROBOTS,...] [--time-limit S] --out DIR [--resume DIR | --overwrite]
 //
 // Trains on the training maps of a size (one world per map, repeated over the workers;
 // random starts and dynamic obstacles as the spec says) or, with --generated, on a fresh
@@ -9,7 +9,9 @@
 // size now and then (with --map: on that map); the test maps stay unseen. With --imitate,
 // DAgger rounds from the greedy planner first teach the actors (imitation.csv: a row per
 // round) and PPO starts from them (--set actor_warmup=K holds the actor while the critic
-// learns its values for K iterations). Writes the
+// learns its values for K iterations); with --start-from, PPO starts from a policy file. With
+// --mix, one policy of the team-invariant observation trains on generated maps of several
+// settings (DAgger rounds mix them, PPO iterations take them in turn). Writes the
 // trainer's files (config.json with a "smorphi" section added, progress.csv, timing.csv,
 // summary.json, checkpoints/, policy.ckpt = the last policy, which records the world
 // options) plus policy-best.ckpt (the best evaluation: highest
