@@ -71,16 +71,16 @@ void write_task_inputs(const Setup& setup, const LearnerState& state, Workspace&
   if (!has_recurrence(setup.config)) return;
   const auto first = static_cast<Eigen::Index>(base + task.begin), from = static_cast<Eigen::Index>(task.begin);
   const auto n = static_cast<Eigen::Index>(task.count);
-  std::copy_n(state.starting.begin() + from, n, w.rollout.starts.begin() + first);
-  if (setup.config.recurrent > 0) w.rollout.memory.middleCols(first, n) = state.memory.middleCols(from, n);
+  std::copy_n(state.memory.starting.begin() + from, n, w.rollout.starts.begin() + first);
+  if (setup.config.recurrent > 0) w.rollout.memory.middleCols(first, n) = state.memory.actor.middleCols(from, n);
   if (setup.config.critic_recurrent > 0)
-    w.rollout.critic_memory.middleCols(first, n) = state.critic_memory.middleCols(from, n);
+    w.rollout.critic_memory.middleCols(first, n) = state.memory.critic.middleCols(from, n);
 }
 
 // A chunk's episode starts are used: its next step continues the episodes.
 inline void clear_starts(const Setup& setup, LearnerState& state, const Task& task) {
   if (has_recurrence(setup.config))
-    std::fill_n(state.starting.begin() + static_cast<std::ptrdiff_t>(task.begin), task.count, std::uint8_t{0});
+    std::fill_n(state.memory.starting.begin() + static_cast<std::ptrdiff_t>(task.begin), task.count, std::uint8_t{0});
 }
 
 // Writes a chunk of one step's columns (write_task_inputs()) and evaluates actor and critic.
@@ -93,7 +93,7 @@ void infer_task(const Setup& setup, LearnerState& state, Workspace& w, const Tas
   const auto n = static_cast<Eigen::Index>(task.count);
   const auto columns = [&](nn::Matrix<float>& m) { return m.middleCols(static_cast<Eigen::Index>(task.begin), n); };
   const auto starting = has_recurrence(setup.config)
-                            ? std::span<std::uint8_t>(state.starting).subspan(task.begin, task.count)
+                            ? std::span<std::uint8_t>(state.memory.starting).subspan(task.begin, task.count)
                             : std::span<std::uint8_t>{};
   // A recurrent network reads its state of each column (recorded by write_task_inputs())
   // and its new state replaces it.
@@ -105,9 +105,9 @@ void infer_task(const Setup& setup, LearnerState& state, Workspace& w, const Tas
     return out;
   };
   w.step_logits.middleCols(static_cast<Eigen::Index>(task.begin), n) =
-      run(state.actors.net(task.group), s.actor, w.rollout.actor_inputs.middleCols(first, n), state.memory);
+      run(state.actors.net(task.group), s.actor, w.rollout.actor_inputs.middleCols(first, n), state.memory.actor);
   const auto v =
-      run(state.critics[task.group], s.critic, w.rollout.critic_inputs.middleCols(first, n), state.critic_memory);
+      run(state.critics[task.group], s.critic, w.rollout.critic_inputs.middleCols(first, n), state.memory.critic);
   clear_starts(setup, state, task);
   for (Eigen::Index j = 0; j < n; ++j) {
     const auto col = static_cast<std::size_t>(first + j);
@@ -141,8 +141,8 @@ void stage_values(const Setup& setup, const LearnerState& state, Workspace& w, s
       if (setup.config.critic_recurrent == 0) return nn::forward(state.critics[g], inputs, s.critic);
       for (std::size_t i = p; i < q; ++i) {
         w.staging_memory.col(static_cast<Eigen::Index>(i - p)) =
-            state.critic_memory.col(static_cast<Eigen::Index>(columns[i]));
-        w.staging_starts[i - p] = continuing ? 0 : state.starting[columns[i]];
+            state.memory.critic.col(static_cast<Eigen::Index>(columns[i]));
+        w.staging_starts[i - p] = continuing ? 0 : state.memory.starting[columns[i]];
       }
       return nn::forward(state.critics[g], inputs, s.critic,
                          w.staging_memory.leftCols(static_cast<Eigen::Index>(q - p)),
@@ -172,8 +172,8 @@ inline void share_inference(const Setup& setup, LearnerState& state, Workspace& 
     setup.group.gather_ranges(std::span<float>(m.data(), R * rows), w.column_bounds, rows);
   };
   share_columns(w.step_logits);
-  share_columns(state.memory);
-  share_columns(state.critic_memory);
+  share_columns(state.memory.actor);
+  share_columns(state.memory.critic);
   setup.group.gather_ranges(std::span<float>(w.rollout.values).subspan(base), w.column_bounds, 1);
   setup.group.gather_ranges(std::span<float>(w.rollout.estimates).subspan(base), w.column_bounds, 1);
 }
@@ -241,7 +241,7 @@ bool collect(const Setup& setup, LearnerState& state, Workspace& w, VectorEnv<E>
       w.rollout.truncated[col] = outcomes[e].truncated && !outcomes[e].terminated ? 1 : 0;
       w.rollout.bootstrap[col] = 0.0f;
       if (w.rollout.truncated[col] != 0) w.staging_columns.push_back(c);
-      if (!state.starting.empty() && outcomes[e].done()) state.starting[c] = 1;
+      if (!state.memory.starting.empty() && outcomes[e].done()) state.memory.starting[c] = 1;
     }
     if (!w.staging_columns.empty()) {
       detail::stage_values<Critic>(setup, state, w, w.staging_columns, envs.final_observations(), envs.final_states(),

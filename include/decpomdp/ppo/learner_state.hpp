@@ -24,6 +24,14 @@
 
 namespace decpomdp::ppo {
 
+/// @brief The recurrent networks' training states of one team's columns (empty matrices for
+/// a feed-forward network, no flags when neither network is recurrent).
+struct TrainingMemory {
+  nn::Matrix<float> actor;             ///< the recurrent actor's state of every training column
+  nn::Matrix<float> critic;            ///< the recurrent critic's
+  std::vector<std::uint8_t> starting;  ///< the columns whose next step starts an episode
+};
+
 /// @brief The learned and carried state of a PPO learner (one entry per network group in
 /// each vector: one group with parameter sharing, else one per agent).
 struct LearnerState {
@@ -37,9 +45,7 @@ struct LearnerState {
   std::uint64_t iteration = 0;                     ///< iterations completed
   std::uint64_t timesteps = 0;                     ///< joint environment steps collected
   std::uint64_t episodes = 0;                      ///< training episodes finished
-  nn::Matrix<float> memory;                        ///< recurrent actor: the state of every training column
-  nn::Matrix<float> critic_memory;                 ///< recurrent critic: the same
-  std::vector<std::uint8_t> starting;              ///< recurrent: the columns whose next step starts an episode
+  TrainingMemory memory;                           ///< the recurrent networks' states of the training columns
 
   /// @brief A state of new actors and nothing else yet (the learner builds the rest).
   /// @param a The actors.
@@ -47,41 +53,33 @@ struct LearnerState {
 
   /// @brief Whether the recurrent training states are part of the state.
   /// @return True if `starting` is kept (an actor or critic is recurrent).
-  [[nodiscard]] bool recurrent() const noexcept { return !starting.empty(); }
+  [[nodiscard]] bool recurrent() const noexcept { return !memory.starting.empty(); }
 };
 
-/// @brief Writes the recurrent networks' training states of a team's columns:
-/// "PREFIXmemory/actor", "PREFIXmemory/critic" and "PREFIXmemory/starting".
+/// @brief Writes a team's recurrent training states: the sections `prefix + "memory/actor"`,
+/// `prefix + "memory/critic"` and `prefix + "memory/starting"`.
 /// @param archive The archive.
 /// @param prefix Prepended to the section names ("" for the learner's own team).
-/// @param memory The recurrent actor's states.
-/// @param critic_memory The recurrent critic's states.
-/// @param starting The columns whose next step starts an episode.
-inline void save_memory(nn::Archive& archive, const std::string& prefix, const nn::Matrix<float>& memory,
-                        const nn::Matrix<float>& critic_memory, std::span<const std::uint8_t> starting) {
+/// @param memory The states.
+inline void save_memory(nn::Archive& archive, const std::string& prefix, const TrainingMemory& memory) {
   const auto floats = [](const nn::Matrix<float>& m) {
     return std::span<const float>(m.data(), static_cast<std::size_t>(m.size()));
   };
-  archive.put<float>(prefix + "memory/actor", floats(memory));
-  archive.put<float>(prefix + "memory/critic", floats(critic_memory));
-  archive.put<std::uint8_t>(prefix + "memory/starting", starting);
+  archive.put<float>(prefix + "memory/actor", floats(memory.actor));
+  archive.put<float>(prefix + "memory/critic", floats(memory.critic));
+  archive.put<std::uint8_t>(prefix + "memory/starting", std::span<const std::uint8_t>(memory.starting));
 }
 
-/// @brief Reads what save_memory() wrote into buffers of the shapes they must have.
+/// @brief Reads what save_memory() wrote into states of the shapes they must have.
 /// @param archive The archive.
 /// @param prefix As given to save_memory().
-/// @param memory Receives the recurrent actor's states.
-/// @param critic_memory Receives the recurrent critic's states.
-/// @param starting Receives the starting flags.
+/// @param memory Receives the states; its shapes are the ones expected.
 /// @throws std::runtime_error naming the archive if a section is missing or has another size.
-inline void load_memory(const nn::Archive& archive, const std::string& prefix, nn::Matrix<float>& memory,
-                        nn::Matrix<float>& critic_memory, std::span<std::uint8_t> starting) {
-  const auto floats = [](nn::Matrix<float>& m) {
-    return std::span<float>(m.data(), static_cast<std::size_t>(m.size()));
-  };
-  archive.get_into<float>(prefix + "memory/actor", floats(memory));
-  archive.get_into<float>(prefix + "memory/critic", floats(critic_memory));
-  archive.get_into<std::uint8_t>(prefix + "memory/starting", starting);
+inline void load_memory(const nn::Archive& archive, const std::string& prefix, TrainingMemory& memory) {
+  const auto floats = [](nn::Matrix<float>& m) { return std::span<float>(m.data(), static_cast<std::size_t>(m.size())); };
+  archive.get_into<float>(prefix + "memory/actor", floats(memory.actor));
+  archive.get_into<float>(prefix + "memory/critic", floats(memory.critic));
+  archive.get_into<std::uint8_t>(prefix + "memory/starting", std::span<std::uint8_t>(memory.starting));
 }
 
 /// @brief Writes a learner state into an archive: the actors ("policy/..."), for each group
@@ -102,7 +100,7 @@ inline void save(nn::Archive& archive, const LearnerState& state) {
   archive.put<std::uint64_t>("rng/sampling", std::span<const std::uint64_t>(state.sampling.state()));
   archive.put<std::uint64_t>("rng/shuffling", std::span<const std::uint64_t>(state.shuffling.state()));
   archive.put<std::uint64_t>("counters", std::vector<std::uint64_t>{state.iteration, state.timesteps, state.episodes});
-  if (state.recurrent()) save_memory(archive, "", state.memory, state.critic_memory, state.starting);
+  if (state.recurrent()) save_memory(archive, "", state.memory);
 }
 
 /// @brief Reads a state written by save() into @p state, all or nothing: the sections must
@@ -140,7 +138,7 @@ inline void load_into(const nn::Archive& archive, LearnerState& state) {
   loaded.iteration = counters[0];
   loaded.timesteps = counters[1];
   loaded.episodes = counters[2];
-  if (loaded.recurrent()) load_memory(archive, "", loaded.memory, loaded.critic_memory, loaded.starting);
+  if (loaded.recurrent()) load_memory(archive, "", loaded.memory);
   state = std::move(loaded);  // everything was read and checked
 }
 

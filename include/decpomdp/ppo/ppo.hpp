@@ -28,13 +28,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "decpomdp/concepts.hpp"
 #include "decpomdp/distributed/group.hpp"
@@ -178,8 +179,8 @@ class PPO {
   /// next step starts an episode. Call it after resetting the environments that iterate()
   /// steps (train() does); no-op for feed-forward networks.
   void reset_memory() {
-    reset_memory(spaces_.agents, state_.memory, state_.critic_memory, state_.starting);
-    for (Team& t : teams_) reset_memory(t.spaces.agents, t.memory, t.critic_memory, t.starting);
+    state_.memory = fresh_memory(spaces_.agents);
+    for (Team& t : teams_) t.memory = fresh_memory(t.spaces.agents);
   }
 
   /// @brief Adds a team that iterate() may train on besides the learner's own, so that one
@@ -213,8 +214,8 @@ class PPO {
              std::to_string(spaces_.agents) + ": this critic cannot take teams of several sizes (ippo's can)");
     }
     Team& t = teams_.emplace_back();
+    t.memory = fresh_memory(team.agents);
     t.spaces = std::move(team);
-    reset_memory(t.spaces.agents, t.memory, t.critic_memory, t.starting);
     return teams_.size();
   }
   /// @brief The teams added by add_team().
@@ -324,15 +325,10 @@ class PPO {
     Team& t = teams_[team - 1];
     // The team's recurrent states and agent count stand in for the learner's own for the
     // iteration, and go back however it ends.
-    const auto exchange = [&] {
-      std::swap(state_.memory, t.memory);
-      std::swap(state_.critic_memory, t.critic_memory);
-      std::swap(state_.starting, t.starting);
-    };
-    exchange();
+    std::swap(state_.memory, t.memory);
     state_.actors.set_team(t.spaces.agents);
     const TeamRestorer restorer{[&] {
-      exchange();
+      std::swap(state_.memory, t.memory);
       state_.actors.set_team(spaces_.agents);
     }};
     return iterate_on(Setup{t.spaces, config_, *group_}, t.work, envs, pool, stop);
@@ -352,8 +348,7 @@ class PPO {
     archive.put_text("meta", meta.dump());
     ppo::save(archive, state_);
     for (std::size_t k = 0; k < teams_.size() && state_.recurrent(); ++k) {
-      const Team& t = teams_[k];
-      save_memory(archive, "team/" + std::to_string(k + 1) + "/", t.memory, t.critic_memory, t.starting);
+      save_memory(archive, "team/" + std::to_string(k + 1) + "/", teams_[k].memory);
     }
   }
 
@@ -401,20 +396,12 @@ class PPO {
     } catch (const std::invalid_argument& e) {
       archive.fail(e.what());
     }
-    std::vector<Team> read(teams_.size());  // the teams' recurrent states, put in once everything is read
-    for (std::size_t k = 0; k < read.size() && state_.recurrent(); ++k) {
-      Team& t = read[k];
-      t.memory = teams_[k].memory;
-      t.critic_memory = teams_[k].critic_memory;
-      t.starting = teams_[k].starting;
-      load_memory(archive, "team/" + std::to_string(k + 1) + "/", t.memory, t.critic_memory, t.starting);
+    std::vector<TrainingMemory> read;  // the teams' recurrent states, put in once everything is read
+    for (std::size_t k = 0; k < teams_.size() && state_.recurrent(); ++k) {
+      load_memory(archive, "team/" + std::to_string(k + 1) + "/", read.emplace_back(teams_[k].memory));
     }
     ppo::load_into(archive, state_);
-    for (std::size_t k = 0; k < read.size() && state_.recurrent(); ++k) {
-      teams_[k].memory = std::move(read[k].memory);
-      teams_[k].critic_memory = std::move(read[k].critic_memory);
-      teams_[k].starting = std::move(read[k].starting);
-    }
+    for (std::size_t k = 0; k < read.size(); ++k) teams_[k].memory = std::move(read[k]);
   }
 
  private:
@@ -463,14 +450,14 @@ class PPO {
   }
 
   // Zeroed recurrent states for every column of a team of @p agents, each starting an episode.
-  void reset_memory(std::size_t agents, nn::Matrix<float>& memory, nn::Matrix<float>& critic_memory,
-                    std::vector<std::uint8_t>& starting) const {
+  [[nodiscard]] TrainingMemory fresh_memory(std::size_t agents) const {
     const auto columns = static_cast<Eigen::Index>(agents * config_.num_envs);
-    const auto actor = static_cast<Eigen::Index>(config_.recurrent),
-               critic = static_cast<Eigen::Index>(config_.critic_recurrent);
-    memory = nn::Matrix<float>::Zero(actor, actor > 0 ? columns : 0);
-    critic_memory = nn::Matrix<float>::Zero(critic, critic > 0 ? columns : 0);
-    starting.assign(has_recurrence(config_) ? static_cast<std::size_t>(columns) : 0, 1);
+    const auto actor = static_cast<Eigen::Index>(config_.recurrent), critic = static_cast<Eigen::Index>(config_.critic_recurrent);
+    TrainingMemory m;
+    m.actor = nn::Matrix<float>::Zero(actor, actor > 0 ? columns : 0);
+    m.critic = nn::Matrix<float>::Zero(critic, critic > 0 ? columns : 0);
+    m.starting.assign(has_recurrence(config_) ? static_cast<std::size_t>(columns) : 0, 1);
+    return m;
   }
 
   [[nodiscard]] std::vector<std::size_t> team_sizes() const {
@@ -484,9 +471,7 @@ class PPO {
   struct Team {
     Spaces spaces;
     Workspace work;
-    nn::Matrix<float> memory;
-    nn::Matrix<float> critic_memory;
-    std::vector<std::uint8_t> starting;
+    TrainingMemory memory;
   };
   // Runs its function when it goes out of scope.
   struct TeamRestorer {
