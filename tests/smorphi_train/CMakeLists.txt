@@ -14,6 +14,21 @@ if(TARGET smorphi)
   decpomdp_add_program_test(smorphi:compare_bad_algo EXPECT_FAILURE
     COMMAND ${_smorphi} compare --size 13 --algos mappo,qtran --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --algos: unknown algorithm 'qtran' \\(known: mappo, ippo, vdn, qmix\\)\n$")
+  # `compare --policies`: rows of trained policies, of as many files each, in their own world.
+  set(_policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-best.ckpt)
+  foreach(_bad IN ITEMS "rows_of_other_lengths;a=${_policy};--policies;b=${_policy},${_policy};--policies: every row needs as many files \\(its runs\\) as the first: 'a' has 1, 'b' has 2"
+                        "a_name_twice;a=${_policy};--baselines;a;--policies: the row name 'a' is given twice"
+                        "no_name;${_policy};--policies: expected NAME=FILE,FILE,..., got '[^']*13x13-2-best.ckpt'"
+                        "other_world;a=${_policy};--window;5;[^\n]*13x13-2-best.ckpt was trained with --window 6, not 5 \\(leave the flag out to take the policy's\\)")
+    list(POP_FRONT _bad _name)
+    list(POP_BACK _bad _message)
+    decpomdp_add_program_test(smorphi:compare_policies_rejects_${_name} EXPECT_FAILURE
+      COMMAND ${_smorphi} compare --size 13 --policies ${_bad} --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+      EXPECT "^smorphi: error: ${_message}\n$")
+  endforeach()
+  decpomdp_add_program_test(smorphi:compare_policies_excludes_training EXPECT_FAILURE
+    COMMAND ${_smorphi} compare --size 13 --policies a=${_policy} --steps 100 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --steps excludes --policies")
   decpomdp_add_program_test(smorphi:eval_needs_a_controller EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
     EXPECT "^smorphi: error: --planner or --policy is required\n$")

@@ -62,6 +62,31 @@ if(NOT _svg MATCHES "^<svg .*<polygon.*mappo.*ippo.*</svg>\n$")
   message(FATAL_ERROR "curves.svg lacks the bands or the legend")
 endif()
 
+# The trained policies as a --policies row (no training): each file in the world it records
+# (the knowledge mask, left out here) and run s with evaluation seed 2024 + s - 1, so the row
+# scores what the mappo row scored; the baseline plays in the flags' world (no mask).
+run(compare --size 13 --agents 2 --episodes 2 --baselines random --out ${WORK}/files
+  --policies again=${_dir}/mappo/seed-1/policy.ckpt,${_dir}/mappo/seed-2/policy.ckpt)
+file(READ ${WORK}/files/compare.json _files)
+string(JSON _rows LENGTH "${_files}" rows)
+string(JSON _name GET "${_files}" rows 0 name)
+if(NOT _rows EQUAL 2 OR NOT _name STREQUAL "again")
+  message(FATAL_ERROR "the --policies comparison has ${_rows} rows, the first '${_name}'")
+endif()
+foreach(_metric success coverage steps return)
+  foreach(_field mean iqm scores_by_task)  # (a profile's thresholds span the other rows too)
+    string(JSON _trained GET "${_first}" rows 0 ${_metric} ${_field})
+    string(JSON _again GET "${_files}" rows 0 ${_metric} ${_field})
+    if(NOT _trained STREQUAL _again)
+      message(FATAL_ERROR "${_metric} ${_field}: the files score ${_again} where their runs scored ${_trained}")
+    endif()
+  endforeach()
+endforeach()
+string(JSON _count GET "${_files}" rows 0 timesteps 1)
+if(NOT _count EQUAL 512 OR NOT EXISTS ${WORK}/files/curves.svg)
+  message(FATAL_ERROR "the --policies row records ${_count} timesteps for run 2, or lacks curves.svg")
+endif()
+
 # Again: every run is reused and the results are the same, also one recorded before a field
 # existed (its config.json lacks one, which the run had at its default).
 file(READ ${_dir}/mappo/seed-1/config.json _config)

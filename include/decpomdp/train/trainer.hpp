@@ -607,7 +607,7 @@ class Trainer {
         metric_cells(*s, row);
       }
     }
-    if (!teams_.empty()) row.push_back(format_number((r.iteration - 1) % (teams_.size() + 1)));
+    if (!teams_.empty()) row.push_back(format_number(team_of(r.iteration - 1)));
     return row;
   }
 
@@ -708,10 +708,13 @@ class Trainer {
   // Where team k's environment sections are in a checkpoint (team 0's: "env/").
   static std::string team_prefix(std::size_t k) { return "team/" + std::to_string(k) + "/env/"; }
 
+  // rotate_over(): the team that iteration i (counting from 0) trains, 0 the constructor's.
+  std::size_t team_of(std::uint64_t i) const { return static_cast<std::size_t>(i % (teams_.size() + 1)); }
+
   // One iteration on the team whose turn it is (rotate_over()).
   std::optional<report_type> iterate(const std::function<bool()>& stop) {
     if constexpr (TrainsTeams<Learner, Env>) {
-      const std::size_t team = learner_.iterations() % (teams_.size() + 1);
+      const std::size_t team = team_of(learner_.iterations());
       if (team > 0) return learner_.iterate(teams_[team - 1], *pool_, stop, team);
     }
     return learner_.iterate(envs_, *pool_, stop);

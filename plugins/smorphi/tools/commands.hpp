@@ -110,6 +110,13 @@ decpomdp::smorphi::WorldConfig world_config(const WorldFlags& flags);
 /// file format).
 nlohmann::json world_options_json(const WorldFlags& flags);
 
+/// Takes the world a policy was trained in, as its file records it (@p trained: the policy's
+/// `environment`), into @p flags: a world flag that @p command was not given takes the
+/// policy's value, one it was given must agree with it (else UsageError naming @p file, the
+/// flag and both values). A policy of the team-invariant layout keeps a given `--agents`.
+void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, const std::string& file,
+                        WorldFlags& flags);
+
 /// A map to evaluate on and its name in reports.
 struct NamedMap {
   std::string name;

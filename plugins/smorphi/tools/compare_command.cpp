@@ -19,6 +19,13 @@
 // values in marl-eval's raw-data layout), DIR/curves.svg (learning curves: mean over
 // seeds with 95 % bootstrap bands, and the performance profiles of coverage) and
 // DIR/table.md (also printed), all through the library's train/compare.hpp.
+//
+// smorphi compare --size N [--agents N] --policies NAME=FILE,FILE,... [--policies ...] [world flags] [...]
+//
+// Trains nothing: each --policies row's files (policies trained elsewhere, e.g. by
+// `smorphi train --mix`) are its runs, every row with the same number of them. Each file
+// plays in the world it records, as `smorphi eval --policy` takes it (world flags left out
+// take the file's, given ones must agree); the baselines play in the world of the flags.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
@@ -56,8 +63,22 @@ namespace {
 namespace sm = decpomdp::smorphi;
 namespace fs = std::filesystem;
 
+// A learned row's run: the policy and the world it plays in.
+struct Player {
+  fs::path policy;
+  WorldFlags world;
+  std::uint64_t timesteps = 0;  // its training budget, 0 where not known
+};
+
+// A row of `--policies`: policies trained elsewhere.
+struct PolicyRow {
+  std::string name;
+  std::vector<Player> players;
+};
+
 struct CompareOptions {
   TrainOptions train;  // the settings every run shares (algo, seed and out are set per run)
+  std::vector<PolicyRow> policy_rows;  // `--policies`: rows of trained policies instead of training
   std::vector<std::string> algos{"mappo", "ippo"};
   std::size_t seeds = 5;
   std::size_t episodes = 20;
@@ -73,9 +94,9 @@ struct CompareOptions {
 struct Row {
   std::string name;
   bool learned = false;
+  std::vector<Player> players;  // per run (learned rows)
   // [run][map] -> that run's episodes on that map.
   std::vector<std::vector<std::vector<sm::EpisodeResult>>> episodes;
-  std::vector<std::uint64_t> timesteps;  // per run (learned rows)
 };
 
 // Runs `task(i)` for i in [0, count) on up to `workers` threads; rethrows the first error
@@ -143,9 +164,9 @@ RunState run_state(const TrainOptions& run) {
                    " differ); pass --overwrite to train it again");
 }
 
-// The evaluation world on a map: the runs' robots and world settings.
-sm::World eval_world(const NamedMap& map, const TrainOptions& t) {
-  return sm::make_world(map.data, world_config(t));
+// The evaluation world on a map: a run's robots and world settings.
+sm::World eval_world(const NamedMap& map, const WorldFlags& flags) {
+  return sm::make_world(map.data, world_config(flags));
 }
 
 std::unique_ptr<sm::Controller> baseline(const std::string& name) {
@@ -299,10 +320,16 @@ void run_compare(CompareOptions o) {
     }
   }
 
-  // Evaluation: each row's runs on every test map. The algorithms' rows come first, in
-  // the order of `runs`, so job j of a learned row evaluates the policy of runs[j].
+  // Evaluation: each row's runs on every test map.
   std::vector<Row> rows;
-  for (const std::string& algo : o.algos) rows.push_back({algo, true, {}, {}});
+  for (std::size_t a = 0; a < o.algos.size(); ++a) {
+    Row& row = rows.emplace_back(Row{o.algos[a], true, {}, {}});
+    for (std::size_t r = 0; r < o.seeds; ++r) {
+      const TrainResult& run = trained[a * o.seeds + r];
+      row.players.push_back({o.policy == "best" ? run.policy_best : run.policy, o.train, run.timesteps});
+    }
+  }
+  for (const PolicyRow& p : o.policy_rows) rows.push_back({p.name, true, p.players, {}});
   for (const std::string& b : o.baselines) rows.push_back({b, false, {}, {}});
   for (Row& row : rows) row.episodes.assign(o.seeds, {});
   const std::vector<std::size_t> my_jobs = share(rows.size() * o.seeds);
@@ -312,13 +339,12 @@ void run_compare(CompareOptions o) {
     const std::size_t r = job % o.seeds;
     std::unique_ptr<sm::Controller> controller;
     if (row.learned) {
-      const fs::path policy = o.policy == "best" ? trained[job].policy_best : trained[job].policy;
-      controller = std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(policy), false);
+      controller = std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(row.players[r].policy), false);
     } else {
       controller = baseline(row.name);
     }
     for (const NamedMap& map : test_maps) {
-      sm::World world = eval_world(map, o.train);
+      sm::World world = eval_world(map, row.learned ? row.players[r].world : o.train);
       row.episodes[r].push_back(sm::evaluate(world, *controller, o.episodes, o.eval_seed + r).episodes);
     }
   });
@@ -328,9 +354,6 @@ void run_compare(CompareOptions o) {
     for (std::size_t r = 1; r < ranks; ++r) {
       unpack_episodes(texts[r], rows, o.seeds, share_of(r, ranks, rows.size() * o.seeds), test_maps.size());
     }
-  }
-  for (std::size_t a = 0; a < o.algos.size(); ++a) {
-    for (std::size_t r = 0; r < o.seeds; ++r) rows[a].timesteps.push_back(trained[a * o.seeds + r].timesteps);
   }
 
   // Aggregates, marl-eval data, table (train/compare.hpp).
@@ -343,7 +366,7 @@ void run_compare(CompareOptions o) {
     decpomdp::train::ComparisonRow& r = comparison.rows.emplace_back();
     r.name = row.name;
     r.learned = row.learned;
-    r.timesteps = row.timesteps;
+    for (const Player& p : row.players) r.timesteps.push_back(p.timesteps);
     for (const auto& run : row.episodes) {
       auto& tasks = r.episodes.emplace_back();
       for (const std::vector<sm::EpisodeResult>& map : run) {
@@ -360,7 +383,7 @@ void run_compare(CompareOptions o) {
   summary["eval_maps"] = comparison.tasks;
   summary["episodes_per_map"] = o.episodes;
   summary["eval_seeds"] = {o.eval_seed, o.eval_seed + o.seeds - 1};
-  summary["policy"] = o.policy;
+  if (o.policy_rows.empty()) summary["policy"] = o.policy;
   summary["confidence"] = comparison.confidence;
   summary["rows"] = decpomdp::train::comparison_rows_json(comparison);
   const std::string table = decpomdp::train::comparison_table(comparison);
@@ -376,10 +399,13 @@ void run_compare(CompareOptions o) {
     returns.push_back(decpomdp::train::seed_band(o.algos[a], dirs, "mean_return", 10));
     coverage.push_back(decpomdp::train::seed_band(o.algos[a], dirs, "eval_sampled_mean_coverage", 1));
   }
-  decpomdp::train::write_charts_svg(out / "curves.svg",
-                                    {{"training return (10-iteration mean)", "timesteps", returns},
-                                     {"coverage % on the training maps (evaluation)", "timesteps", coverage},
-                                     decpomdp::train::profile_chart(comparison, 1)});
+  std::vector<decpomdp::train::Chart> charts;
+  if (!o.algos.empty()) {
+    charts.push_back({"training return (10-iteration mean)", "timesteps", returns});
+    charts.push_back({"coverage % on the training maps (evaluation)", "timesteps", coverage});
+  }
+  charts.push_back(decpomdp::train::profile_chart(comparison, 1));
+  decpomdp::train::write_charts_svg(out / "curves.svg", charts);
   std::cout << table << "files: " << (out / "compare.json").string() << ", " << (out / "marl_eval.json").string()
             << ", " << (out / "curves.svg").string() << ", " << (out / "table.md").string() << "\n";
 }
@@ -391,6 +417,28 @@ std::vector<std::string> split_list(const std::string& list) {
     if (!item.empty()) items.push_back(item);
   }
   return items;
+}
+
+// A `--policies NAME=FILE,FILE,...` row: each file in the world it records, taken as
+// `smorphi eval --policy` takes it, and its training budget from the summary.json beside it.
+PolicyRow policy_row(const std::string& spec, const CLI::App& command, const WorldFlags& flags) {
+  const std::size_t equals = spec.find('=');
+  PolicyRow row;
+  std::vector<std::string> files;
+  if (equals != std::string::npos) {
+    row.name = spec.substr(0, equals);
+    files = split_list(spec.substr(equals + 1));
+  }
+  if (row.name.empty() || files.empty()) {
+    throw UsageError("--policies: expected NAME=FILE,FILE,..., got '" + spec + "'");
+  }
+  for (const std::string& file : files) {
+    Player& p = row.players.emplace_back(Player{file, flags, 0});
+    adopt_policy_world(decpomdp::train::Policy::load(file).environment(), command, file, p.world);
+    const nlohmann::json summary = read_json_file(p.policy.parent_path() / "summary.json");
+    if (summary.is_object()) p.timesteps = summary.value("timesteps", std::uint64_t{0});
+  }
+  return row;
 }
 
 }  // namespace
@@ -443,11 +491,37 @@ void add_compare_command(CLI::App& app) {
   c->add_option("--out", o->out, "Comparison folder")->required();
   c->add_option("--runs", o->runs, "Folder of the training runs (default: --out), e.g. to evaluate them on other maps");
   c->add_flag("--overwrite", o->train.overwrite, "Train again runs whose folders hold other settings");
-  c->callback([o, algos, baselines] {
+  auto policies = std::make_shared<std::vector<std::string>>();
+  auto* policies_option =
+      c->add_option("--policies", *policies,
+                    "Instead of training: a row of trained policies, NAME=FILE,FILE,... (repeatable; every row with "
+                    "as many files, its runs), each file in the world it records");
+  for (const char* training : {"--algos", "--seeds", "--steps", "--preset", "--set", "--imitate", "--imitate-episodes",
+                               "--imitate-epochs", "--imitate-replay", "--checkpoint-interval", "--eval-interval",
+                               "--policy", "--generated", "--runs", "--overwrite"}) {
+    policies_option->excludes(c->get_option(training));
+  }
+  c->callback([o, c, algos, baselines, policies] {
     CompareOptions options = *o;
-    options.algos = split_list(*algos);
+    options.algos = policies->empty() ? split_list(*algos) : std::vector<std::string>();
     options.baselines = split_list(*baselines);
-    if (options.algos.empty()) throw UsageError("--algos: no algorithm given");
+    if (options.algos.empty() && policies->empty()) throw UsageError("--algos: no algorithm given");
+    for (const std::string& spec : *policies) {
+      PolicyRow row = policy_row(spec, *c, options.train);
+      const auto named = [&](const std::string& name) { return name == row.name; };
+      if (std::ranges::any_of(options.policy_rows, [&](const PolicyRow& p) { return named(p.name); }) ||
+          std::ranges::any_of(options.baselines, named)) {
+        throw UsageError("--policies: the row name '" + row.name + "' is given twice");
+      }
+      if (!options.policy_rows.empty() && row.players.size() != options.policy_rows.front().players.size()) {
+        throw UsageError("--policies: every row needs as many files (its runs) as the first: '" +
+                         options.policy_rows.front().name + "' has " +
+                         std::to_string(options.policy_rows.front().players.size()) + ", '" + row.name + "' has " +
+                         std::to_string(row.players.size()));
+      }
+      options.policy_rows.push_back(std::move(row));
+    }
+    if (!options.policy_rows.empty()) options.seeds = options.policy_rows.front().players.size();
     run_compare(std::move(options));
   });
 }

@@ -66,68 +66,6 @@ class Observers final : public sm::EpisodeObserver {
   }
 };
 
-// The world a policy was trained in, as its file records it: world flags left out take the
-// policy's values, flags given must agree with them.
-void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, const std::string& file, WorldFlags& f) {
-  if (!trained.is_object()) return;
-  const auto agree = [&](const std::string& what, bool given, const nlohmann::json& asked, const nlohmann::json& want) {
-    if (given && asked != want) {
-      throw UsageError(file + " was trained with " + what + " " + want.dump() + ", not " + asked.dump() +
-                       " (leave the flag out to take the policy's)");
-    }
-  };
-  const auto count = [&](const char* flag) { return command.count(flag) > 0; };
-  if (trained.contains("agents")) {
-    // Files without "neighbours" have the paper's layout. A policy of the team-invariant
-    // layout acts for any team: a given --agents may differ from its own.
-    const nlohmann::json neighbours = trained.value("neighbours", nlohmann::json(0));
-    agree("--neighbours", count("--neighbours"), f.neighbours, neighbours);
-    f.neighbours = neighbours.get<std::size_t>();
-    if (!(f.neighbours > 0 && count("--agents"))) {
-      agree("--agents", count("--agents"), f.agents, trained["agents"]);
-      f.agents = trained["agents"].get<std::size_t>();
-    }
-  }
-  if (trained.contains("mask")) {
-    const std::string mode = trained["mask"].get<std::string>();
-    agree("the mask", count("--mask") || count("--oracle-mask"),
-          sm::mask_name(f.oracle_mask ? sm::MaskMode::oracle : f.mask ? sm::MaskMode::knowledge : sm::MaskMode::none),
-          mode);
-    f.mask = mode == "knowledge";
-    f.oracle_mask = mode == "oracle";
-  }
-  if (trained.contains("window")) {
-    agree("--window", count("--window"), f.window, trained["window"]);
-    f.window = trained["window"].get<int>();
-  }
-  for (const auto& [flag, key, value] : {std::tuple{"--next-step", "next_step", &f.next_step},
-                                         std::tuple{"--share-shapes", "share_shapes", &f.share_shapes}}) {
-    if (!trained.contains(key)) continue;
-    agree(flag, count(flag), *value, trained[key]);
-    *value = trained[key].get<bool>();
-  }
-  if (trained.contains("shape_set")) {
-    const sm::ShapeSet recorded = sm::shape_set_from_json(trained["shape_set"], file + ": environment.shape_set");
-    if (count("--shapes") && !(recorded == f.shapes)) {
-      throw UsageError(file + " was trained with the shapes " + shape_names(recorded) +
-                       (shape_names(recorded) == shape_names(f.shapes) ? " (with other footprints or transitions)" : "") +
-                       ", not the --shapes file's " + shape_names(f.shapes) + " (leave --shapes out to take the policy's)");
-    }
-    f.shapes = recorded;
-  } else if (trained.contains("shapes")) {
-    // Files from before shape sets were recorded name their shapes only (the O/I set).
-    nlohmann::json names = nlohmann::json::array();
-    for (const sm::Shape& s : f.shapes.shapes()) names.push_back(s.name);
-    if (trained["shapes"] != names) {
-      throw UsageError(file + " was trained with the shapes " + trained["shapes"].dump() + ", not " + names.dump());
-    }
-  }
-  if (trained.contains("fixed_shapes")) {
-    agree("--fixed-shapes", count("--fixed-shapes"), f.fixed_shapes, trained["fixed_shapes"]);
-    f.fixed_shapes = trained["fixed_shapes"].get<std::string>();
-  }
-}
-
 // The controller named on the command line.
 std::unique_ptr<sm::Controller> make_controller(const EvalOptions& o) {
   if (!o.policy.empty()) return std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(o.policy), !o.sample);
@@ -259,6 +197,66 @@ void run_eval(const EvalOptions& o) {
 }
 
 }  // namespace
+
+void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, const std::string& file, WorldFlags& f) {
+  if (!trained.is_object()) return;
+  const auto agree = [&](const std::string& what, bool given, const nlohmann::json& asked, const nlohmann::json& want) {
+    if (given && asked != want) {
+      throw UsageError(file + " was trained with " + what + " " + want.dump() + ", not " + asked.dump() +
+                       " (leave the flag out to take the policy's)");
+    }
+  };
+  const auto count = [&](const char* flag) { return command.count(flag) > 0; };
+  if (trained.contains("agents")) {
+    // Files without "neighbours" have the paper's layout. A policy of the team-invariant
+    // layout acts for any team: a given --agents may differ from its own.
+    const nlohmann::json neighbours = trained.value("neighbours", nlohmann::json(0));
+    agree("--neighbours", count("--neighbours"), f.neighbours, neighbours);
+    f.neighbours = neighbours.get<std::size_t>();
+    if (!(f.neighbours > 0 && count("--agents"))) {
+      agree("--agents", count("--agents"), f.agents, trained["agents"]);
+      f.agents = trained["agents"].get<std::size_t>();
+    }
+  }
+  if (trained.contains("mask")) {
+    const std::string mode = trained["mask"].get<std::string>();
+    agree("the mask", count("--mask") || count("--oracle-mask"),
+          sm::mask_name(f.oracle_mask ? sm::MaskMode::oracle : f.mask ? sm::MaskMode::knowledge : sm::MaskMode::none),
+          mode);
+    f.mask = mode == "knowledge";
+    f.oracle_mask = mode == "oracle";
+  }
+  if (trained.contains("window")) {
+    agree("--window", count("--window"), f.window, trained["window"]);
+    f.window = trained["window"].get<int>();
+  }
+  for (const auto& [flag, key, value] : {std::tuple{"--next-step", "next_step", &f.next_step},
+                                         std::tuple{"--share-shapes", "share_shapes", &f.share_shapes}}) {
+    if (!trained.contains(key)) continue;
+    agree(flag, count(flag), *value, trained[key]);
+    *value = trained[key].get<bool>();
+  }
+  if (trained.contains("shape_set")) {
+    const sm::ShapeSet recorded = sm::shape_set_from_json(trained["shape_set"], file + ": environment.shape_set");
+    if (count("--shapes") && !(recorded == f.shapes)) {
+      throw UsageError(file + " was trained with the shapes " + shape_names(recorded) +
+                       (shape_names(recorded) == shape_names(f.shapes) ? " (with other footprints or transitions)" : "") +
+                       ", not the --shapes file's " + shape_names(f.shapes) + " (leave --shapes out to take the policy's)");
+    }
+    f.shapes = recorded;
+  } else if (trained.contains("shapes")) {
+    // Files from before shape sets were recorded name their shapes only (the O/I set).
+    nlohmann::json names = nlohmann::json::array();
+    for (const sm::Shape& s : f.shapes.shapes()) names.push_back(s.name);
+    if (trained["shapes"] != names) {
+      throw UsageError(file + " was trained with the shapes " + trained["shapes"].dump() + ", not " + names.dump());
+    }
+  }
+  if (trained.contains("fixed_shapes")) {
+    agree("--fixed-shapes", count("--fixed-shapes"), f.fixed_shapes, trained["fixed_shapes"]);
+    f.fixed_shapes = trained["fixed_shapes"].get<std::string>();
+  }
+}
 
 void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
