@@ -4,8 +4,7 @@
 #
 # JOBS holds one evaluation per line: SETTING MAPS WHO FLAGS... (FLAGS go to `smorphi eval`,
 # which plays 20 episodes per map with evaluation seed 2024). RESULTS gets a header and a
-# row per job, sorted: setting, maps, who, success % (from each map's rate: 20 episodes
-# each, so exact, not the pooled rate's 3 digits), mean coverage %, mean steps.
+# row per job, sorted: setting, maps, who, success %, mean coverage %, mean steps.
 # Environment: smorphi (the program), threads (evaluations at once), EVAL_CACHE (optional:
 # a folder where each job's row is kept, under a name made from the job's line, and read
 # back instead of evaluating again).
@@ -22,8 +21,8 @@ evaluate_row() {
   local out row
   out=$("$smorphi" eval "$@" --episodes 20 --seed 2024)
   row=$(awk -v s="$setting" -v m="$maps" -v w="$who" '
-    $1 == "map" { r += $9; n++ } $1 == "mean_coverage" { c = $2 } $1 == "mean_steps" { t = $2 }
-    END { printf "%s\t%s\t%s\t%.2f\t%.2f\t%.1f\n", s, m, w, 100 * r / n, c, t }' <<< "$out")
+    $1 == "success_rate" { r = $2 } $1 == "mean_coverage" { c = $2 } $1 == "mean_steps" { t = $2 }
+    END { printf "%s\t%s\t%s\t%.2f\t%.2f\t%.1f\n", s, m, w, 100 * r, c, t }' <<< "$out")
   printf '%s\n' "$row"
   if [[ -n $cached ]]; then
     printf '%s\n' "$row" > "$cached.tmp"

@@ -128,7 +128,7 @@ void run_eval(const EvalOptions& o) {
         j.update(summary_json(summary));
         per_map.push_back(std::move(j));
       } else {
-        std::printf("map %s: coverage %.2f %%, steps %.2f, success %.3f, return %.2f\n", m.name.c_str(),
+        std::printf("map %s: coverage %.2f %%, steps %.2f, success %.6f, return %.2f\n", m.name.c_str(),
                     summary.mean_coverage, summary.mean_steps, summary.success_rate, summary.mean_return);
       }
     }
@@ -145,7 +145,7 @@ void run_eval(const EvalOptions& o) {
       std::cout << j.dump() << "\n";
       return;
     }
-    std::printf("maps %zu\nepisodes %zu\nmean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.3f\nmean_return %.2f\n"
+    std::printf("maps %zu\nepisodes %zu\nmean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.6f\nmean_return %.2f\n"
                 "mean_reconfigurations %.2f\n",
                 maps.size(), pooled.episodes.size(), pooled.mean_coverage, pooled.mean_steps, pooled.success_rate,
                 pooled.mean_return, pooled.mean_reconfigurations);
@@ -191,7 +191,7 @@ void run_eval(const EvalOptions& o) {
     std::printf("episode %zu: steps %d, coverage %.2f %%, return %.2f, %s\n", e, r.steps, r.coverage, r.total_return,
                 r.terminated ? "terminated" : "truncated");
   }
-  std::printf("mean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.3f\nmean_return %.2f\nmean_reconfigurations %.2f\n",
+  std::printf("mean_coverage %.2f\nmean_steps %.2f\nsuccess_rate %.6f\nmean_return %.2f\nmean_reconfigurations %.2f\n",
               summary.mean_coverage, summary.mean_steps, summary.success_rate, summary.mean_return,
               summary.mean_reconfigurations);
 }
