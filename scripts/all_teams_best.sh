@@ -14,7 +14,8 @@
 # 24:6 and 32:8, never trained; the validation maps of the trained sizes; 20 sampled
 # episodes per map, evaluation seed 2024). Results: RUNS_DIR/results.tsv (an evaluation done
 # before is read back from RUNS_DIR/eval/: remove it after retraining a run) and a table on
-# standard output.
+# standard output. scripts/all_teams_compare.sh RUNS_DIR then gives the seeds' means with
+# bootstrap intervals at each trained setting.
 #
 #   scripts/all_teams_best.sh [RUNS_DIR]     (default runs/all_teams_best)
 #
