@@ -16,9 +16,11 @@ if(TARGET smorphi)
     EXPECT "^smorphi: error: --algos: unknown algorithm 'qtran' \\(known: mappo, ippo, vdn, qmix\\)\n$")
   # `compare --policies`: rows of trained policies, of as many files each, in their own world.
   set(_policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-best.ckpt)
+  set(_policy16 ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/16x16-3-best.ckpt)
   foreach(_bad IN ITEMS "rows_of_other_lengths;a=${_policy};--policies;b=${_policy},${_policy};--policies: every row needs as many files \\(its runs\\) as the first: 'a' has 1, 'b' has 2"
                         "a_name_twice;a=${_policy};--baselines;a;--policies: the row name 'a' is given twice"
                         "no_name;${_policy};--policies: expected NAME=FILE,FILE,..., got '[^']*13x13-2-best.ckpt'"
+                        "other_teams;a=${_policy},${_policy16};--policies: [^\n]*16x16-3-best.ckpt plays a team of 3, the comparison one of 2 \\(every run plays the same team\\)"
                         "other_world;a=${_policy};--window;5;[^\n]*13x13-2-best.ckpt was trained with --window 6, not 5 \\(leave the flag out to take the policy's\\)")
     list(POP_FRONT _bad _name)
     list(POP_BACK _bad _message)

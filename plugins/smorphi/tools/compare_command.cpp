@@ -521,7 +521,21 @@ void add_compare_command(CLI::App& app) {
       }
       options.policy_rows.push_back(std::move(row));
     }
-    if (!options.policy_rows.empty()) options.seeds = options.policy_rows.front().players.size();
+    if (!options.policy_rows.empty()) {
+      options.seeds = options.policy_rows.front().players.size();
+      // Every run plays the same team: without --agents, the first file's.
+      const Player& first = options.policy_rows.front().players.front();
+      if (c->count("--agents") == 0) options.train.agents = first.world.agents;
+      for (const PolicyRow& row : options.policy_rows) {
+        for (const Player& p : row.players) {
+          if (p.world.agents != options.train.agents) {
+            throw UsageError("--policies: " + p.policy.string() + " plays a team of " + std::to_string(p.world.agents) +
+                             ", the comparison one of " + std::to_string(options.train.agents) +
+                             " (every run plays the same team)");
+          }
+        }
+      }
+    }
     run_compare(std::move(options));
   });
 }
