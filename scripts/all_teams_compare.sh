@@ -2,7 +2,8 @@
 # The seeds of a policy for every team (scripts/all_teams_best.sh, all_teams_ppo.sh) as one
 # row of `smorphi compare --policies`, beside the greedy planner with the knowledge mask,
 # at each of the four settings of the paper's Table III (13:2, 16:3, 18:4, 20:5) on the
-# size's test maps, its validation maps and 20 fresh generated maps (seeds 1001 to 1020):
+# size's test maps, its validation maps and 20 fresh generated maps (seeds 1001 to 1020),
+# and at two settings never trained (24:6, 32:8) on 20 fresh generated maps:
 # 20 sampled episodes per map, run s with evaluation seed 2024 + s - 1, means with 95 %
 # stratified bootstrap intervals over seeds x maps (the protocol of
 # scripts/generalisation.sh's tables). Each evaluation writes
@@ -23,9 +24,11 @@ smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 
 files=
 for seed in $(seq 1 "$seeds"); do files+=${files:+,}$runs/seed-$seed/$policy; done
-for setting in 13:2 16:3 18:4 20:5; do
+for setting in 13:2 16:3 18:4 20:5 24:6 32:8; do
   size=${setting%:*} robots=${setting#*:}
-  for maps in test validation generated:1001:20; do
+  sets=(generated:1001:20)
+  [[ -f plugins/smorphi/maps/validation/${size}_1.map ]] && sets=(test validation generated:1001:20)
+  for maps in "${sets[@]}"; do
     out=$runs/compare/$size-${maps%%:*}
     "$smorphi" compare --size "$size" --agents "$robots" --mask --policies "all-teams=$files" --baselines greedy \
       --episodes 20 --eval-maps "$maps" --threads "$threads" --out "$out" > /dev/null

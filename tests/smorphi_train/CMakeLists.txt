@@ -28,6 +28,14 @@ if(TARGET smorphi)
       COMMAND ${_smorphi} compare --size 13 --policies ${_bad} --out ${CMAKE_CURRENT_BINARY_DIR}/bad
       EXPECT "^smorphi: error: ${_message}\n$")
   endforeach()
+  # A size without shipped maps: policies play its generated maps, training is refused.
+  decpomdp_add_program_test(smorphi:compare_policies_any_size
+    COMMAND ${_smorphi} compare --size 24 --agents 6 --policies all-teams=${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/all-teams-best.ckpt
+      --baselines greedy --mask --episodes 1 --eval-maps generated:1001:1 --out ${CMAKE_CURRENT_BINARY_DIR}/size24
+    EXPECT "\\| all-teams \\| 1 \\|[^\n]*\n\\| greedy \\| 1 \\|")
+  decpomdp_add_program_test(smorphi:compare_training_needs_shipped_maps EXPECT_FAILURE
+    COMMAND ${_smorphi} compare --size 24 --algos mappo --eval-maps generated:1001:1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: [^\n]*validation: no maps of size 24 \\(24_1.map, ...\\)\n$")
   decpomdp_add_program_test(smorphi:compare_policies_excludes_training EXPECT_FAILURE
     COMMAND ${_smorphi} compare --size 13 --policies a=${_policy} --steps 100 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --steps excludes --policies")

@@ -252,6 +252,9 @@ void run_compare(CompareOptions o) {
     }
   }
   const std::size_t workers = std::max<std::size_t>(o.train.threads, 1);
+  // Training evaluates on the size's validation maps: a size without them is refused here,
+  // before any run folder is made.
+  if (!o.algos.empty()) static_cast<void>(sm::shipped_maps(o.train.maps_dir, sm::MapSet::validation, o.train.size));
 
   // Training: every (algorithm, seed) run, up to `workers` at once.
   std::vector<TrainOptions> runs;
@@ -449,8 +452,10 @@ void add_compare_command(CLI::App& app) {
   auto baselines = std::make_shared<std::string>("greedy,random");
   o->train.steps = 3'000'000;
   CLI::App* c = app.add_subcommand("compare", "Train algorithms with several seeds and compare them on the test maps");
-  c->add_option("--size", o->train.size, "Map size: its training maps for training, its test maps for evaluation")
-      ->check(CLI::IsMember({13, 16, 18, 20}))
+  c->add_option("--size", o->train.size,
+                "Map size: its training and validation maps for training (shipped for 13, 16, 18 and 20), its test "
+                "maps for evaluation")
+      ->check(CLI::Range(11, 64))
       ->capture_default_str();
   c->add_option("--maps-dir", o->train.maps_dir, "Folder of the shipped maps (train/, test/, compare/)")
       ->capture_default_str();
