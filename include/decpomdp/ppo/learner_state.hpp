@@ -76,7 +76,9 @@ inline void save_memory(nn::Archive& archive, const std::string& prefix, const T
 /// @param memory Receives the states; its shapes are the ones expected.
 /// @throws std::runtime_error naming the archive if a section is missing or has another size.
 inline void load_memory(const nn::Archive& archive, const std::string& prefix, TrainingMemory& memory) {
-  const auto floats = [](nn::Matrix<float>& m) { return std::span<float>(m.data(), static_cast<std::size_t>(m.size())); };
+  const auto floats = [](nn::Matrix<float>& m) {
+    return std::span<float>(m.data(), static_cast<std::size_t>(m.size()));
+  };
   archive.get_into<float>(prefix + "memory/actor", floats(memory.actor));
   archive.get_into<float>(prefix + "memory/critic", floats(memory.critic));
   archive.get_into<std::uint8_t>(prefix + "memory/starting", std::span<std::uint8_t>(memory.starting));

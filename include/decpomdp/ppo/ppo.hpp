@@ -452,7 +452,8 @@ class PPO {
   // Zeroed recurrent states for every column of a team of @p agents, each starting an episode.
   [[nodiscard]] TrainingMemory fresh_memory(std::size_t agents) const {
     const auto columns = static_cast<Eigen::Index>(agents * config_.num_envs);
-    const auto actor = static_cast<Eigen::Index>(config_.recurrent), critic = static_cast<Eigen::Index>(config_.critic_recurrent);
+    const auto actor = static_cast<Eigen::Index>(config_.recurrent),
+               critic = static_cast<Eigen::Index>(config_.critic_recurrent);
     TrainingMemory m;
     m.actor = nn::Matrix<float>::Zero(actor, actor > 0 ? columns : 0);
     m.critic = nn::Matrix<float>::Zero(critic, critic > 0 ? columns : 0);

@@ -444,6 +444,38 @@ PolicyRow policy_row(const std::string& spec, const CLI::App& command, const Wor
   return row;
 }
 
+// The `--policies` rows of @p specs into @p o: rows of as many files (its seeds the
+// comparison's runs), of names not taken, every file of the comparison's team (without
+// --agents, the first file's).
+void add_policy_rows(const std::vector<std::string>& specs, const CLI::App& command, CompareOptions& o) {
+  for (const std::string& spec : specs) {
+    PolicyRow row = policy_row(spec, command, o.train);
+    const auto named = [&](const std::string& name) { return name == row.name; };
+    if (std::ranges::any_of(o.policy_rows, [&](const PolicyRow& p) { return named(p.name); }) ||
+        std::ranges::any_of(o.baselines, named)) {
+      throw UsageError("--policies: the row name '" + row.name + "' is given twice");
+    }
+    if (!o.policy_rows.empty() && row.players.size() != o.policy_rows.front().players.size()) {
+      throw UsageError("--policies: every row needs as many files (its runs) as the first: '" +
+                       o.policy_rows.front().name + "' has " + std::to_string(o.policy_rows.front().players.size()) +
+                       ", '" + row.name + "' has " + std::to_string(row.players.size()));
+    }
+    o.policy_rows.push_back(std::move(row));
+  }
+  if (o.policy_rows.empty()) return;
+  o.seeds = o.policy_rows.front().players.size();
+  if (command.count("--agents") == 0) o.train.agents = o.policy_rows.front().players.front().world.agents;
+  for (const PolicyRow& row : o.policy_rows) {
+    for (const Player& p : row.players) {
+      if (p.world.agents != o.train.agents) {
+        throw UsageError("--policies: " + p.policy.string() + " plays a team of " + std::to_string(p.world.agents) +
+                         ", the comparison one of " + std::to_string(o.train.agents) +
+                         " (every run plays the same team)");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void add_compare_command(CLI::App& app) {
@@ -511,36 +543,7 @@ void add_compare_command(CLI::App& app) {
     options.algos = policies->empty() ? split_list(*algos) : std::vector<std::string>();
     options.baselines = split_list(*baselines);
     if (options.algos.empty() && policies->empty()) throw UsageError("--algos: no algorithm given");
-    for (const std::string& spec : *policies) {
-      PolicyRow row = policy_row(spec, *c, options.train);
-      const auto named = [&](const std::string& name) { return name == row.name; };
-      if (std::ranges::any_of(options.policy_rows, [&](const PolicyRow& p) { return named(p.name); }) ||
-          std::ranges::any_of(options.baselines, named)) {
-        throw UsageError("--policies: the row name '" + row.name + "' is given twice");
-      }
-      if (!options.policy_rows.empty() && row.players.size() != options.policy_rows.front().players.size()) {
-        throw UsageError("--policies: every row needs as many files (its runs) as the first: '" +
-                         options.policy_rows.front().name + "' has " +
-                         std::to_string(options.policy_rows.front().players.size()) + ", '" + row.name + "' has " +
-                         std::to_string(row.players.size()));
-      }
-      options.policy_rows.push_back(std::move(row));
-    }
-    if (!options.policy_rows.empty()) {
-      options.seeds = options.policy_rows.front().players.size();
-      // Every run plays the same team: without --agents, the first file's.
-      const Player& first = options.policy_rows.front().players.front();
-      if (c->count("--agents") == 0) options.train.agents = first.world.agents;
-      for (const PolicyRow& row : options.policy_rows) {
-        for (const Player& p : row.players) {
-          if (p.world.agents != options.train.agents) {
-            throw UsageError("--policies: " + p.policy.string() + " plays a team of " + std::to_string(p.world.agents) +
-                             ", the comparison one of " + std::to_string(options.train.agents) +
-                             " (every run plays the same team)");
-          }
-        }
-      }
-    }
+    add_policy_rows(*policies, *c, options);
     run_compare(std::move(options));
   });
 }
