@@ -24,3 +24,5 @@ target_link_libraries(bench_env PRIVATE decpomdp::smorphi decpomdp_program_optio
 target_compile_definitions(bench_env PRIVATE DECPOMDP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME bench:bench_env_next_step_runs COMMAND bench_env --steps 50 --envs 2 --next-step)
 set_tests_properties(bench:bench_env_next_step_runs PROPERTIES PASS_REGULAR_EXPRESSION "\"next_step\":true.*\"agent_steps_per_s\":[0-9]")
+add_test(NAME bench:bench_env_give_way_runs COMMAND bench_env --steps 50 --envs 2 --give-way)
+set_tests_properties(bench:bench_env_give_way_runs PROPERTIES PASS_REGULAR_EXPRESSION "\"give_way\":true.*\"agent_steps_per_s\":[0-9]")

@@ -2,13 +2,14 @@
 // every robot's observation and the global state built every step, on the first training
 // map of each size (13, 16, 18, 20 with 2, 3, 4, 5 robots).
 //
-//   bench_env [--threads T] [--envs E] [--steps S] [--seed S] [--next-step]
+//   bench_env [--threads T] [--envs E] [--steps S] [--seed S] [--next-step] [--give-way]
 //
 // Prints one JSON object: {"threads":T,"envs":E,"runs":[{"size":13,"agents":2,
 // "env_steps_per_s":...,"agent_steps_per_s":...,"agent_steps_per_cpu_s":...},...]} (wall-clock
 // rates, and agent steps per second of processor time). E environments (default 8 x T) are
 // stepped together by a VectorEnv on T threads for S steps each (after a warm-up).
-// --next-step: the observations also hold each robot's planned action.
+// --next-step: the observations also hold each robot's planned action. --give-way: plans
+// that give way by robot index, on shared shapes (implies --next-step).
 #include <chrono>
 #include <ctime>
 #include <cstddef>
@@ -37,6 +38,7 @@ struct Options {
   std::size_t steps = 20000;
   std::uint64_t seed = 1;
   bool next_step = false;
+  bool give_way = false;
 };
 
 std::size_t parse_count(const char* flag, const char* text) {
@@ -53,8 +55,9 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
-    if (arg == "--next-step") {
+    if (arg == "--next-step" || arg == "--give-way") {
       o.next_step = true;
+      o.give_way = o.give_way || arg == "--give-way";
       continue;
     }
     if (i + 1 >= argc) {
@@ -70,7 +73,9 @@ Options parse(int argc, char** argv) {
     } else if (arg == "--seed") {
       o.seed = parse_count("--seed", argv[++i]);
     } else {
-      std::fprintf(stderr, "bench_env: unknown option %s (use --threads, --envs, --steps, --seed, --next-step)\n", argv[i]);
+      std::fprintf(stderr,
+                   "bench_env: unknown option %s (use --threads, --envs, --steps, --seed, --next-step, --give-way)\n",
+                   argv[i]);
       std::exit(2);
     }
   }
@@ -97,6 +102,8 @@ int main(int argc, char** argv) {
     sm::WorldConfig config;
     config.robots = setup.agents;
     config.next_step = o.next_step;
+    config.share_shapes = o.give_way;
+    config.give_way = o.give_way;
     std::vector<sm::World> worlds;
     for (std::size_t e = 0; e < o.envs; ++e) worlds.push_back(sm::make_world(map, config));
     decpomdp::VectorEnvOptions vo;
@@ -133,6 +140,7 @@ int main(int argc, char** argv) {
   out["threads"] = o.threads;
   out["envs"] = o.envs;
   out["next_step"] = o.next_step;
+  out["give_way"] = o.give_way;
   out["runs"] = std::move(runs);
   std::printf("%s\n", out.dump().c_str());
   return 0;

@@ -19,13 +19,15 @@
 #
 #   scripts/all_teams_best.sh [RUNS_DIR]     (default runs/all_teams_best)
 #
-# Environment: SEEDS, STEPS (default 8000000), THREADS (evaluations at once, default 2),
-# SMORPHI (the program; default build/release/plugins/smorphi/smorphi).
+# Environment: SEEDS, STEPS (default 8000000), FLAGS (more training flags, for example
+# "--set recurrent=64"), THREADS (evaluations at once, default 2), SMORPHI (the program;
+# default build/release/plugins/smorphi/smorphi).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-runs/all_teams_best}
 seeds=${SEEDS:-2}
 steps=${STEPS:-8000000}
+read -ra flags <<< "${FLAGS:-}"
 threads=${THREADS:-2}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 mkdir -p "$runs"
@@ -33,7 +35,7 @@ mkdir -p "$runs"
 for seed in $(seq 1 "$seeds"); do
   [[ -f $runs/seed-$seed/policy.ckpt ]] && continue
   "$smorphi" train --generated --mask --next-step --share-shapes --mix 13:2,16:3,18:4,20:5 --neighbours 4 --algo ippo \
-    --steps "$steps" --seed "$seed" --threads 1 --quiet --out "$runs/seed-$seed" --overwrite > "$runs/seed-$seed.log" 2>&1 &
+    --steps "$steps" "${flags[@]}" --seed "$seed" --threads 1 --quiet --out "$runs/seed-$seed" --overwrite > "$runs/seed-$seed.log" 2>&1 &
 done
 wait
 

@@ -35,6 +35,7 @@ struct Options {
   int window = 6;
   bool next_step = false;
   bool share_shapes = false;
+  bool give_way = false;
   std::size_t neighbours = 0;
   sm::ShapeSet shapes = sm::ShapeSet::smorphi();
 };
@@ -50,6 +51,7 @@ inline sm::World make(const std::vector<std::string>& rows, std::vector<sm::Pose
   config.window = options.window;
   config.next_step = options.next_step;
   config.share_shapes = options.share_shapes;
+  config.give_way = options.give_way;
   config.neighbours = options.neighbours;
   config.start = sm::StartState{std::move(robots), std::move(dynamic)};
   return sm::make_world(map, config);

@@ -31,11 +31,12 @@ Inputs inputs(const Scenario& w) {
   return in;
 }
 
-Options honest() {
+Options honest(bool give_way = false) {
   Options o;
   o.mask = sm::MaskMode::knowledge;
   o.next_step = true;
   o.share_shapes = true;
+  o.give_way = give_way;
   return o;
 }
 
@@ -54,8 +55,9 @@ std::vector<std::string> with_unseen_walls() {
 }  // namespace
 
 TEST_CASE("A robot's inputs do not change with cells the team has not seen", "[smorphi][knowledge]") {
-  Scenario open(open_map(14, 14), team, {}, honest());
-  Scenario walled(with_unseen_walls(), team, {}, honest());
+  const bool give_way = GENERATE(false, true);
+  Scenario open(open_map(14, 14), team, {}, honest(give_way));
+  Scenario walled(with_unseen_walls(), team, {}, honest(give_way));
   REQUIRE(inputs(open) == inputs(walled));
   // The steps reveal cells that hold no difference; inputs stay equal step by step.
   for (const std::vector<int>& actions : {std::vector<int>{down, up}, {down, right}, {down, up}, {down, right}}) {
@@ -67,8 +69,9 @@ TEST_CASE("A robot's inputs do not change with cells the team has not seen", "[s
 }
 
 TEST_CASE("A robot's inputs do not change with dynamic obstacles outside every window", "[smorphi][knowledge]") {
-  Scenario a(open_map(14, 14), team, {{11, 11}}, honest());
-  Scenario b(open_map(14, 14), team, {{8, 2}}, honest());
+  const bool give_way = GENERATE(false, true);
+  Scenario a(open_map(14, 14), team, {{11, 11}}, honest(give_way));
+  Scenario b(open_map(14, 14), team, {{8, 2}}, honest(give_way));
   CHECK(inputs(a) == inputs(b));
   // One that robot 0 sees is in its observation and its mask (it blocks moving right).
   Scenario seen(open_map(14, 14), team, {{2, 0}}, honest());

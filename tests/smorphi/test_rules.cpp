@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <set>
@@ -15,6 +16,7 @@
 #include <catch2/catch.hpp>
 
 #include <decpomdp/env.hpp>
+#include <decpomdp/smorphi/generator.hpp>
 #include <decpomdp/smorphi/world.hpp>
 
 #include "scenario.hpp"
@@ -771,6 +773,105 @@ TEST_CASE("The next-step option: ties go to the lower action, and a fixed robot 
   CHECK_FALSE(model.planned_action(fixed.state(), 0).has_value());
   CHECK(fixed.state().covered_count == 30);  // the room: x 0..5, y 0..4
   CHECK(model.known({7, 1}));                // seen through the slit, out of reach
+}
+
+TEST_CASE("The give-way option: two robots no longer both plan into the one cell between them",
+          "[smorphi][observation]") {
+  // Two I robots in a corridor one cell high, the one uncovered cell (4, 0) between them.
+  const std::vector<std::string> corridor{"........."};
+  const std::vector<Pose> team{{{0, 0}, shape_i}, {{5, 0}, shape_i}};
+  Options options;
+  options.next_step = true;
+  options.share_shapes = true;
+  // Without it both plan into the cell, and the rules refuse both for as long as they follow.
+  Scenario plain(corridor, team, {}, options);
+  const sm::MapReconstruction& model = plain.world().observation_model();
+  for (int t = 0; t < 3; ++t) {
+    REQUIRE(model.planned_action(plain.state(), 0) == right);
+    REQUIRE(model.planned_action(plain.state(), 1) == left);
+    plain.step({right, left});
+    CHECK_FALSE(plain.legal(0));
+    CHECK_FALSE(plain.legal(1));
+  }
+  CHECK_FALSE(plain.state().complete());
+  // With it robot 1 gives way: the cell robot 0's plan enters counts as held, so robot 1 has
+  // no plan left, and robot 0's step is not refused (robot 1 bumps into the map's edge).
+  options.give_way = true;
+  Scenario yielding(corridor, team, {}, options);
+  const sm::MapReconstruction& ordered = yielding.world().observation_model();
+  CHECK(ordered.planned_action(yielding.state(), 0) == right);
+  CHECK_FALSE(ordered.planned_action(yielding.state(), 1).has_value());
+  yielding.step({right, right});
+  CHECK(yielding.legal(0));
+  CHECK(yielding.state().complete());
+}
+
+namespace {
+// A view that allows every step, to read where an action leads.
+struct AnyView {
+  [[nodiscard]] bool fits(std::size_t, Cell) const { return true; }
+  [[nodiscard]] bool clear(std::size_t, Cell) const { return true; }
+};
+
+// The cells a robot's action enters: its new footprint and, for a reconfiguration, the workspace.
+std::set<std::size_t> entered(const sm::WorldState& s, std::size_t robot, int action) {
+  const sm::MapData& map = *s.map;
+  const Pose& p = s.poses[robot];
+  sm::Step step;
+  REQUIRE(sm::allowed(map.shapes(), p.shape, p.anchor, action, true, AnyView{}, step));
+  std::set<std::size_t> cells;
+  for (const Cell f : map.shapes().shape(step.shape).footprint) cells.insert(map.grid().index(step.anchor + f));
+  if (step.reconfigures()) {
+    for (const Cell w : map.shapes().transitions()[step.transition].workspace) cells.insert(map.grid().index(p.anchor + w));
+  }
+  return cells;
+}
+}  // namespace
+
+TEST_CASE("The give-way option: no two robots' plans enter the same cell, and the first robot plans as alone",
+          "[smorphi][observation]") {
+  std::size_t pairs = 0;
+  for (const std::uint64_t seed : {1U, 2U, 3U}) {
+    sm::GeneratorOptions g;
+    g.size = 16;
+    g.seed = seed;
+    auto map = std::make_shared<const sm::MapData>(sm::generate_map(g), sm::ShapeSet::smorphi());
+    sm::WorldConfig config;
+    config.robots = 4;
+    config.next_step = true;
+    config.share_shapes = true;
+    sm::WorldConfig ordered_config = config;
+    ordered_config.give_way = true;
+    auto world = sm::make_world(map, ordered_config);
+    auto alone = sm::make_world(map, config);
+    std::vector<float> observations(world.num_agents() * world.observation_size());
+    std::vector<float> rewards(world.num_agents());
+    world.reset(seed, observations);
+    alone.reset(seed, observations);
+    decpomdp::Rng rng{seed};
+    for (int t = 0; t < 150 && !world.world().complete(); ++t) {
+      INFO("map seed " << seed << " step " << t);
+      const sm::WorldState& s = world.world();
+      const auto first = world.observation_model().planned_action(s, 0);
+      CHECK(first == alone.observation_model().planned_action(alone.world(), 0));
+      std::vector<std::set<std::size_t>> before;
+      for (std::size_t r = 0; r < s.robots(); ++r) {
+        const auto action = world.observation_model().planned_action(s, r);
+        if (!action) continue;
+        const std::set<std::size_t> mine = entered(s, r, *action);
+        for (const auto& other : before) {
+          for (const std::size_t c : mine) CHECK(other.count(c) == 0);
+          ++pairs;
+        }
+        before.push_back(mine);
+      }
+      std::vector<int> actions;
+      for (std::size_t r = 0; r < s.robots(); ++r) actions.push_back(static_cast<int>(rng.uniform_int(5)));
+      world.step(actions, observations, rewards);
+      alone.step(actions, observations, rewards);
+    }
+  }
+  CHECK(pairs > 100);
 }
 
 TEST_CASE("The global state holds the reconstructed map, the robots and coverage and time", "[smorphi][observation]") {

@@ -42,6 +42,13 @@ if(TARGET smorphi)
   decpomdp_add_program_test(smorphi:eval_needs_a_controller EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
     EXPECT "^smorphi: error: --planner or --policy is required\n$")
+  # Plans that give way order the next-step plans on shared shapes; a file without them refuses them.
+  decpomdp_add_program_test(smorphi:eval_give_way_needs_the_plans EXPECT_FAILURE
+    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --planner greedy --next-step --give-way --episodes 1 --seed 1
+    EXPECT "^smorphi: error: --give-way needs --next-step and --share-shapes [^\n]*\n$")
+  decpomdp_add_program_test(smorphi:eval_give_way_refused_by_a_policy_without EXPECT_FAILURE
+    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${_policy} --give-way --episodes 1 --seed 1
+    EXPECT "^smorphi: error: [^\n]*13x13-2-best.ckpt was trained with --give-way false, not true")
   decpomdp_add_program_test(smorphi:eval_policy_missing EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
       --policy ${CMAKE_CURRENT_BINARY_DIR}/none.ckpt

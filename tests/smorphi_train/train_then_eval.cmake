@@ -143,19 +143,21 @@ if(NOT _maps STREQUAL "generated:13" OR _validation LESS 8)
   message(FATAL_ERROR "config.json of a generated-map run: maps ${_maps}, ${_validation} validation maps")
 endif()
 
-# The next-step option: recorded in config.json and in the policy.
+# The next-step option, with plans that give way: recorded in config.json and in the policy.
 set(_hint ${WORK}/hint)
 run(train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 40 --eval-interval 1 --eval-episodes 1
   --set num_envs=2 --set batch_size=256 --set minibatch_size=128 --set epochs=1 --set hidden_sizes=16 --quiet
-  --next-step --steps 256 --out ${_hint})
+  --next-step --share-shapes --give-way --steps 256 --out ${_hint})
 file(READ ${_hint}/config.json _config)
 string(JSON _next GET "${_config}" smorphi next_step)
-if(NOT _next)
-  message(FATAL_ERROR "config.json does not record the next-step option")
+string(JSON _give_way GET "${_config}" smorphi give_way)
+if(NOT _next OR NOT _give_way)
+  message(FATAL_ERROR "config.json does not record the next-step and give-way options")
 endif()
-# Without the flag its policy still gets the option (the file records it), so its
-# observations fit.
+# Without the flags its policy still gets the options (the file records them), so its
+# observations fit; with --give-way it agrees (a file without the option refuses it).
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_hint}/policy.ckpt)
+run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_hint}/policy.ckpt --give-way)
 # Imitation of the greedy planner before PPO: a row per DAgger round in imitation.csv, the
 # rounds in config.json, and with no PPO budget the imitated policy is the one written.
 set(_imitated ${WORK}/imitated)

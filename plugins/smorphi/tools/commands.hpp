@@ -90,6 +90,7 @@ struct WorldFlags {
   bool oracle_mask = false;  ///< the true-state mask (an ablation)
   bool next_step = false;    ///< observations hold the planned action (an extension)
   bool share_shapes = false; ///< robots share and observe each other's shapes (an extension)
+  bool give_way = false;     ///< the next-step plans give way by robot index (an extension)
   std::size_t neighbours = 0; ///< `--neighbours K`: the team-invariant observation of the K nearest robots (0: the paper's)
   std::optional<std::size_t> dynamic;
   std::optional<int> max_steps;
@@ -101,7 +102,7 @@ struct WorldFlags {
 void add_world_flags(CLI::App& command, WorldFlags& flags);
 
 /// The world configuration these flags describe (on maps of the flags' shapes). Throws
-/// UsageError on a bad `--fixed-shapes`.
+/// UsageError on a bad `--fixed-shapes` or a `--give-way` without `--next-step --share-shapes`.
 decpomdp::smorphi::WorldConfig world_config(const WorldFlags& flags);
 
 /// What a policy needs of the world, as the policy file and config.json record it: mask

@@ -236,6 +236,11 @@ void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, 
     agree(flag, count(flag), *value, trained[key]);
     *value = trained[key].get<bool>();
   }
+  if (trained.contains("agents")) {  // a file without "give_way" was trained without it
+    const nlohmann::json give_way = trained.value("give_way", nlohmann::json(false));
+    agree("--give-way", count("--give-way"), f.give_way, give_way);
+    f.give_way = give_way.get<bool>();
+  }
   if (trained.contains("shape_set")) {
     const sm::ShapeSet recorded = sm::shape_set_from_json(trained["shape_set"], file + ": environment.shape_set");
     if (count("--shapes") && !(recorded == f.shapes)) {
@@ -374,6 +379,9 @@ void add_world_flags(CLI::App& c, WorldFlags& f) {
              "the robot knows, to cover a known uncovered cell (an extension of the paper's observation)");
   c.add_flag("--share-shapes", f.share_shapes,
              "Robots share their shapes with their positions, and observe the others' (an extension)");
+  c.add_flag("--give-way", f.give_way,
+             "With --next-step --share-shapes: the robots plan in index order and each plan gives way to the plans "
+             "before it (the cells they enter count as held), so two robots no longer both plan into one cell");
   c.add_option("--neighbours", f.neighbours,
                "Observe the K nearest other robots, relative to the robot, instead of every robot by index: the "
                "observation's length then depends on neither the team nor the map, and one policy serves every team "
@@ -387,6 +395,9 @@ void add_world_flags(CLI::App& c, WorldFlags& f) {
 }
 
 sm::WorldConfig world_config(const WorldFlags& flags) {
+  if (flags.give_way && !(flags.next_step && flags.share_shapes)) {
+    throw UsageError("--give-way needs --next-step and --share-shapes (the plans it orders, on shapes every robot knows)");
+  }
   sm::WorldConfig config;
   config.robots = flags.agents;
   config.robot_options = parse_fixed_shapes(flags.fixed_shapes, flags.agents, flags.shapes);
@@ -394,6 +405,7 @@ sm::WorldConfig world_config(const WorldFlags& flags) {
   config.window = flags.window;
   config.next_step = flags.next_step;
   config.share_shapes = flags.share_shapes;
+  config.give_way = flags.give_way;
   config.neighbours = flags.neighbours;
   config.max_steps = flags.max_steps;
   config.mask = flags.oracle_mask ? sm::MaskMode::oracle : flags.mask ? sm::MaskMode::knowledge : sm::MaskMode::none;
@@ -412,6 +424,7 @@ nlohmann::json world_options_json(const WorldFlags& flags) {
           {"max_steps", flags.max_steps ? nlohmann::json(*flags.max_steps) : nlohmann::json("default")},
           {"shapes", names}};
   if (flags.neighbours > 0) j["neighbours"] = flags.neighbours;  // absent: the paper's layout, as in older files
+  if (flags.give_way) j["give_way"] = true;                       // absent: plans that do not give way
   // The paper's set is what a file without `shape_set` means, so its policies stay as they were.
   if (!(flags.shapes == sm::ShapeSet::smorphi())) j["shape_set"] = sm::shape_set_json(flags.shapes);
   return j;

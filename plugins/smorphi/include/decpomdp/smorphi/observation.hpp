@@ -99,6 +99,9 @@ struct ObservationOptions {
   /// 0: every robot's anchor in index order (the paper's layout, whose length grows with the
   /// team); K > 0: the K nearest other robots, relative to the robot (team-invariant)
   std::size_t neighbours = 0;
+  /// the next-step plans give way by robot index (planned_action(); an extension that needs
+  /// next_step and share_shapes)
+  bool give_way = false;
 };
 
 /// @brief The observation model: egocentric windows plus the team's reconstructed map;
@@ -113,6 +116,9 @@ class MapReconstruction {
   /// @param options The settings.
   explicit MapReconstruction(const MapData& map, ObservationOptions options = {}) : options_(std::move(options)) {
     if (options_.window < 1) throw std::invalid_argument("MapReconstruction: the window side must be at least 1");
+    if (options_.give_way && !(options_.next_step && options_.share_shapes)) {
+      throw std::invalid_argument("MapReconstruction: plans that give way need the next-step and shared-shapes options");
+    }
     prepare(map);
   }
 
@@ -128,6 +134,9 @@ class MapReconstruction {
   /// @brief Whether the knowledge mask is on.
   /// @return The option.
   [[nodiscard]] bool knowledge_mask() const noexcept { return options_.knowledge_mask; }
+  /// @brief Whether the next-step plans give way by robot index.
+  /// @return The option.
+  [[nodiscard]] bool give_way() const noexcept { return options_.give_way; }
   /// @brief The nearest-robot slots of the team-invariant layout.
   /// @return K, or 0 for the paper's layout.
   [[nodiscard]] std::size_t neighbours() const noexcept { return options_.neighbours; }
@@ -300,24 +309,24 @@ class MapReconstruction {
   /// for nearest_uncovered()); a reconfiguration needs its whole workspace known and free of
   /// both. The dynamic obstacles are ignored (they move). Of equally short plans the one
   /// whose actions have the lower indices, first action first, wins.
+  ///
+  /// With the give-way option the robots plan in index order and each gives way to those
+  /// before it: the cells that their planned actions enter (the new footprint and, for a
+  /// reconfiguration, its workspace) count as held by a robot too. Two robots that would
+  /// both step into the one free cell between them (the rules then refuse both, again and
+  /// again) no longer plan the same step. With shared shapes every robot knows what the
+  /// others know of the robots, so it computes the plans before its own exactly.
   /// @param state The world (read only through what the robot knows).
   /// @param robot Robot index.
   /// @return The action (0 up, 1 down, 2 left, 3 right, 4 + k the k-th reconfiguration of
   /// the current shape), or nothing if no known uncovered cell can be reached.
   [[nodiscard]] std::optional<int> planned_action(const WorldState& state, std::size_t robot) const {
-    gather_knowledge(state, robot);
-    const MapData& map = *state.map;
-    const ShapeSet& shapes = map.shapes();
-    const auto useful = [&](std::size_t shape, Cell anchor) {
-      for (const Cell f : shapes.shape(shape).footprint) {
-        const Cell c = anchor + f;
-        if (bit(known_, c) && !bit(static_, c) && !bit(known_covered_, c)) return true;
-      }
-      return false;
-    };
-    const Pose& p = state.poses[robot];
-    const int action = first_action(shapes, map.width(), map.height(), p.shape, p.anchor, may_reconfigure(robot),
-                                    KnownView{this, &map, Purpose::plan}, useful, search_);
+    claimed_.clear();
+    for (std::size_t before = 0; options_.give_way && before < robot; ++before) {
+      const int action = plan_of(state, before);
+      if (action >= 0) claim(state, before, action);
+    }
+    const int action = plan_of(state, robot);
     if (action < 0) return std::nullopt;
     return action;
   }
@@ -516,6 +525,42 @@ class MapReconstruction {
     return others_;
   }
 
+  // planned_action() without the plans before it: the search on what `robot` knows, with
+  // the cells of claimed_ held by robots too.
+  int plan_of(const WorldState& state, std::size_t robot) const {
+    gather_knowledge(state, robot);
+    const MapData& map = *state.map;
+    for (const std::size_t cell : claimed_) robot_seen_[cell] = epoch_;
+    const ShapeSet& shapes = map.shapes();
+    const auto useful = [&](std::size_t shape, Cell anchor) {
+      for (const Cell f : shapes.shape(shape).footprint) {
+        const Cell c = anchor + f;
+        if (bit(known_, c) && !bit(static_, c) && !bit(known_covered_, c)) return true;
+      }
+      return false;
+    };
+    const Pose& p = state.poses[robot];
+    return first_action(shapes, map.width(), map.height(), p.shape, p.anchor, may_reconfigure(robot),
+                        KnownView{this, &map, Purpose::plan}, useful, search_);
+  }
+
+  // Adds to claimed_ the cells that robot `robot`'s planned action enters, right after
+  // plan_of() found it (the view is still that robot's, so the action is allowed in it).
+  void claim(const WorldState& state, std::size_t robot, int action) const {
+    const MapData& map = *state.map;
+    const Pose& p = state.poses[robot];
+    Step step;
+    if (!allowed(map.shapes(), p.shape, p.anchor, action, may_reconfigure(robot), KnownView{this, &map, Purpose::plan},
+                 step)) {
+      return;
+    }
+    for (const Cell f : map.shapes().shape(step.shape).footprint) claimed_.push_back(map.grid().index(step.anchor + f));
+    if (!step.reconfigures()) return;
+    for (const Cell w : map.shapes().transitions()[step.transition].workspace) {
+      claimed_.push_back(map.grid().index(p.anchor + w));
+    }
+  }
+
   [[nodiscard]] bool may_reconfigure(std::size_t robot) const noexcept {
     return robot >= options_.fixed_shape.size() || options_.fixed_shape[robot] == 0;
   }
@@ -619,6 +664,7 @@ class MapReconstruction {
   mutable std::vector<std::uint32_t> dynamic_seen_;  // per cell: epoch_ when a dynamic obstacle is in the window
   mutable std::uint32_t epoch_ = 0;
   mutable std::vector<std::size_t> others_;  // observed_others()
+  mutable std::vector<std::size_t> claimed_;  // planned_action() with give_way: cells the plans before enter
 };
 
 static_assert(decpomdp::ObservationModel<MapReconstruction, WorldState>);
