@@ -191,6 +191,7 @@ class MapReconstruction {
   /// @brief Adds every robot's current window to the map.
   /// @param state The world after a step.
   void update(const WorldState& state) {
+    ++updates_;
     const MapData& map = *state.map;
     const int w = map.width();
     const int h = map.height();
@@ -321,12 +322,7 @@ class MapReconstruction {
   /// @return The action (0 up, 1 down, 2 left, 3 right, 4 + k the k-th reconfiguration of
   /// the current shape), or nothing if no known uncovered cell can be reached.
   [[nodiscard]] std::optional<int> planned_action(const WorldState& state, std::size_t robot) const {
-    claimed_.clear();
-    for (std::size_t before = 0; options_.give_way && before < robot; ++before) {
-      const int action = plan_of(state, before);
-      if (action >= 0) claim(state, before, action);
-    }
-    const int action = plan_of(state, robot);
+    const int action = options_.give_way ? ordered_plans(state)[robot] : plan_of(state, robot);
     if (action < 0) return std::nullopt;
     return action;
   }
@@ -526,7 +522,7 @@ class MapReconstruction {
   }
 
   // planned_action() without the plans before it: the search on what `robot` knows, with
-  // the cells of claimed_ held by robots too.
+  // the cells of claimed_ held by robots too (empty without give_way).
   int plan_of(const WorldState& state, std::size_t robot) const {
     gather_knowledge(state, robot);
     const MapData& map = *state.map;
@@ -542,6 +538,21 @@ class MapReconstruction {
     const Pose& p = state.poses[robot];
     return first_action(shapes, map.width(), map.height(), p.shape, p.anchor, may_reconfigure(robot),
                         KnownView{this, &map, Purpose::plan}, useful, search_);
+  }
+
+  // With give_way: every robot's plan in index order, each after the claims of those before
+  // it. They are the same for every robot's observation of a step, so they are searched once
+  // per update() (the model's contract: update() after every change of the world).
+  const std::vector<int>& ordered_plans(const WorldState& state) const {
+    if (plans_for_ == updates_ && plans_.size() == state.robots()) return plans_;
+    plans_for_ = updates_;
+    plans_.clear();
+    claimed_.clear();
+    for (std::size_t r = 0; r < state.robots(); ++r) {
+      plans_.push_back(plan_of(state, r));
+      if (plans_.back() >= 0) claim(state, r, plans_.back());
+    }
+    return plans_;
   }
 
   // Adds to claimed_ the cells that robot `robot`'s planned action enters, right after
@@ -664,7 +675,10 @@ class MapReconstruction {
   mutable std::vector<std::uint32_t> dynamic_seen_;  // per cell: epoch_ when a dynamic obstacle is in the window
   mutable std::uint32_t epoch_ = 0;
   mutable std::vector<std::size_t> others_;  // observed_others()
-  mutable std::vector<std::size_t> claimed_;  // planned_action() with give_way: cells the plans before enter
+  std::uint64_t updates_ = 0;                 // update() calls (reset() included): what ordered_plans() is for
+  mutable std::uint64_t plans_for_ = ~std::uint64_t{0};  // updates_ when plans_ was searched
+  mutable std::vector<int> plans_;            // ordered_plans(): per robot, its first action or -1
+  mutable std::vector<std::size_t> claimed_;  // ordered_plans(): cells the plans so far enter
 };
 
 static_assert(decpomdp::ObservationModel<MapReconstruction, WorldState>);
