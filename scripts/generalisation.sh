@@ -9,7 +9,8 @@
 #
 #   scripts/generalisation.sh [RUNS_DIR] [SIZE...]     (default runs/generalisation, 13 16 18 20)
 #
-# Environment: SEEDS (default 2), THREADS (runs trained at once, default 2). Expects
+# Environment: SEEDS (default 2), THREADS (runs trained at once, default 2), RECIPES (default
+# "best paper paper-imitate"; best-give-way is *best* with plans that give way). Expects
 # build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,6 +20,7 @@ sizes=("$@")
 if ((${#sizes[@]} == 0)); then sizes=(13 16 18 20); fi
 seeds=${SEEDS:-2}
 threads=${THREADS:-2}
+read -ra recipes <<< "${RECIPES:-best paper paper-imitate}"
 smorphi=build/release/plugins/smorphi/smorphi
 
 study() {  # recipe size, then the recipe's flags (a --steps among them replaces the size's PPO budget)
@@ -42,8 +44,14 @@ study() {  # recipe size, then the recipe's flags (a --steps among them replaces
 
 mkdir -p "$runs"
 for size in "${sizes[@]}"; do
-  study best "$size" --mask --next-step --share-shapes
-  study paper "$size" --mask
-  # The paper's observation taught by DAgger from the greedy planner alone (no PPO).
-  study paper-imitate "$size" --mask --imitate 12 --imitate-episodes 64 --steps 0
+  for recipe in "${recipes[@]}"; do
+    case $recipe in
+      best) study best "$size" --mask --next-step --share-shapes ;;
+      best-give-way) study best-give-way "$size" --mask --next-step --share-shapes --give-way ;;
+      paper) study paper "$size" --mask ;;
+      # The paper's observation taught by DAgger from the greedy planner alone (no PPO).
+      paper-imitate) study paper-imitate "$size" --mask --imitate 12 --imitate-episodes 64 --steps 0 ;;
+      *) echo "generalisation: no recipe $recipe" >&2; exit 1 ;;
+    esac
+  done
 done

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds the smorphi program, trains a 2-robot
 # MAPPO team with the *best* recipe (a fresh generated 13x13 map every episode, the
-# knowledge mask, the next-step plan and shared shapes, docs/smorphi.md), then evaluates
-# the last policy (20 episodes per map, random starts, dynamic obstacles on; each robot acts
-# on its own observation; actions sampled) beside the greedy planner, which knows the whole
-# map, on the three unseen test maps, the eight validation maps and 20 freshly generated
+# knowledge mask, the next-step plan on shared shapes, plans that give way, docs/smorphi.md),
+# then evaluates the last policy (20 episodes per map, random starts, dynamic obstacles on;
+# each robot acts on its own observation; actions sampled) beside the greedy planner, which
+# knows the whole map, on the three unseen test maps, the eight validation maps and 20 freshly generated
 # maps that no run has seen, and draws one trajectory per test map. With the defaults its
 # policy is the shipped 13x13-2-best.ckpt, byte for byte (it says whether it is).
 #
@@ -37,7 +37,7 @@ echo "main: built in $built s; training for at most $time_limit s"
 
 mkdir -p "$run"
 "$smorphi" train --size 13 --agents 2 --algo mappo --seed "$seed" --threads "$threads" --generated \
-  --mask --next-step --share-shapes --steps "$steps" --time-limit "$time_limit" --out "$run" --overwrite |
+  --mask --next-step --share-shapes --give-way --steps "$steps" --time-limit "$time_limit" --out "$run" --overwrite |
   tee "$run/train.txt"
 trained=$(awk '/^timesteps:/ {print $2}' "$run/train.txt")
 shipped=plugins/smorphi/policies/13x13-2-best.ckpt

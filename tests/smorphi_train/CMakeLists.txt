@@ -47,8 +47,9 @@ if(TARGET smorphi)
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --planner greedy --next-step --give-way --episodes 1 --seed 1
     EXPECT "^smorphi: error: --give-way needs --next-step and --share-shapes [^\n]*\n$")
   decpomdp_add_program_test(smorphi:eval_give_way_refused_by_a_policy_without EXPECT_FAILURE
-    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${_policy} --give-way --episodes 1 --seed 1
-    EXPECT "^smorphi: error: [^\n]*13x13-2-best.ckpt was trained with --give-way false, not true")
+    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-paper.ckpt
+      --give-way --episodes 1 --seed 1
+    EXPECT "^smorphi: error: [^\n]*13x13-2-paper.ckpt was trained with --give-way false, not true")
   decpomdp_add_program_test(smorphi:eval_policy_missing EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
       --policy ${CMAKE_CURRENT_BINARY_DIR}/none.ckpt
