@@ -4,9 +4,10 @@
 # knowledge mask, the next-step plan on shared shapes, plans that give way, docs/smorphi.md),
 # then evaluates the last policy (20 episodes per map, random starts, dynamic obstacles on;
 # each robot acts on its own observation; actions sampled) beside the greedy planner, which
-# knows the whole map, on the three unseen test maps, the eight validation maps and 20 freshly generated
-# maps that no run has seen, and draws one trajectory per test map. With the defaults its
-# policy is the shipped 13x13-2-best.ckpt, byte for byte (it says whether it is).
+# knows the whole map, on the three unseen test maps, the eight validation maps and 20
+# freshly generated maps that no run has seen, and draws one trajectory per test map. With
+# the defaults its policy is the shipped 13x13-2-best.ckpt, byte for byte (it says whether
+# it is).
 #
 #   scripts/main.sh [RUN_DIR]          (default runs/main)
 #

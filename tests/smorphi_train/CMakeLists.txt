@@ -17,6 +17,7 @@ if(TARGET smorphi)
   # `compare --policies`: rows of trained policies, of as many files each, in their own world.
   set(_policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-best.ckpt)
   set(_policy16 ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/16x16-3-best.ckpt)
+  set(_paper_policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-paper.ckpt)
   foreach(_bad IN ITEMS "rows_of_other_lengths;a=${_policy};--policies;b=${_policy},${_policy};--policies: every row needs as many files \\(its runs\\) as the first: 'a' has 1, 'b' has 2"
                         "a_name_twice;a=${_policy};--baselines;a;--policies: the row name 'a' is given twice"
                         "no_name;${_policy};--policies: expected NAME=FILE,FILE,..., got '[^']*13x13-2-best.ckpt'"
@@ -47,8 +48,7 @@ if(TARGET smorphi)
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --planner greedy --next-step --give-way --episodes 1 --seed 1
     EXPECT "^smorphi: error: --give-way needs --next-step and --share-shapes [^\n]*\n$")
   decpomdp_add_program_test(smorphi:eval_give_way_refused_by_a_policy_without EXPECT_FAILURE
-    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-paper.ckpt
-      --give-way --episodes 1 --seed 1
+    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${_paper_policy} --give-way --episodes 1 --seed 1
     EXPECT "^smorphi: error: [^\n]*13x13-2-paper.ckpt was trained with --give-way false, not true")
   decpomdp_add_program_test(smorphi:eval_policy_missing EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
