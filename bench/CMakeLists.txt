@@ -26,3 +26,5 @@ add_test(NAME bench:bench_env_next_step_runs COMMAND bench_env --steps 50 --envs
 set_tests_properties(bench:bench_env_next_step_runs PROPERTIES PASS_REGULAR_EXPRESSION "\"next_step\":true.*\"agent_steps_per_s\":[0-9]")
 add_test(NAME bench:bench_env_give_way_runs COMMAND bench_env --steps 50 --envs 2 --give-way)
 set_tests_properties(bench:bench_env_give_way_runs PROPERTIES PASS_REGULAR_EXPRESSION "\"give_way\":true.*\"agent_steps_per_s\":[0-9]")
+add_test(NAME bench:bench_env_make_way_runs COMMAND bench_env --steps 50 --envs 2 --make-way)
+set_tests_properties(bench:bench_env_make_way_runs PROPERTIES PASS_REGULAR_EXPRESSION "\"make_way\":true.*\"agent_steps_per_s\":[0-9]")

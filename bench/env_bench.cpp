@@ -2,14 +2,15 @@
 // every robot's observation and the global state built every step, on the first training
 // map of each size (13, 16, 18, 20 with 2, 3, 4, 5 robots).
 //
-//   bench_env [--threads T] [--envs E] [--steps S] [--seed S] [--next-step] [--give-way]
+//   bench_env [--threads T] [--envs E] [--steps S] [--seed S] [--next-step] [--give-way] [--make-way]
 //
 // Prints one JSON object: {"threads":T,"envs":E,"runs":[{"size":13,"agents":2,
 // "env_steps_per_s":...,"agent_steps_per_s":...,"agent_steps_per_cpu_s":...},...]} (wall-clock
 // rates, and agent steps per second of processor time). E environments (default 8 x T) are
 // stepped together by a VectorEnv on T threads for S steps each (after a warm-up).
 // --next-step: the observations also hold each robot's planned action. --give-way: plans
-// that give way by robot index, on shared shapes (implies --next-step).
+// that give way by robot index, on shared shapes (implies --next-step). --make-way: plans that
+// also make way (implies --give-way).
 #include <chrono>
 #include <ctime>
 #include <cstddef>
@@ -39,6 +40,7 @@ struct Options {
   std::uint64_t seed = 1;
   bool next_step = false;
   bool give_way = false;
+  bool make_way = false;
 };
 
 std::size_t parse_count(const char* flag, const char* text) {
@@ -55,9 +57,10 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
-    if (arg == "--next-step" || arg == "--give-way") {
+    if (arg == "--next-step" || arg == "--give-way" || arg == "--make-way") {
       o.next_step = true;
-      o.give_way = o.give_way || arg == "--give-way";
+      o.give_way = o.give_way || arg != "--next-step";
+      o.make_way = o.make_way || arg == "--make-way";
       continue;
     }
     if (i + 1 >= argc) {
@@ -74,7 +77,8 @@ Options parse(int argc, char** argv) {
       o.seed = parse_count("--seed", argv[++i]);
     } else {
       std::fprintf(stderr,
-                   "bench_env: unknown option %s (use --threads, --envs, --steps, --seed, --next-step, --give-way)\n",
+                   "bench_env: unknown option %s (use --threads, --envs, --steps, --seed, --next-step, --give-way, "
+                   "--make-way)\n",
                    argv[i]);
       std::exit(2);
     }
@@ -104,6 +108,7 @@ int main(int argc, char** argv) {
     config.next_step = o.next_step;
     config.share_shapes = o.give_way;
     config.give_way = o.give_way;
+    config.make_way = o.make_way;
     std::vector<sm::World> worlds;
     for (std::size_t e = 0; e < o.envs; ++e) worlds.push_back(sm::make_world(map, config));
     decpomdp::VectorEnvOptions vo;
@@ -141,6 +146,7 @@ int main(int argc, char** argv) {
   out["envs"] = o.envs;
   out["next_step"] = o.next_step;
   out["give_way"] = o.give_way;
+  out["make_way"] = o.make_way;
   out["runs"] = std::move(runs);
   std::printf("%s\n", out.dump().c_str());
   return 0;

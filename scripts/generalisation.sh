@@ -10,7 +10,8 @@
 #   scripts/generalisation.sh [RUNS_DIR] [SIZE...]     (default runs/generalisation, 13 16 18 20)
 #
 # Environment: SEEDS (default 2), THREADS (runs trained at once, default 2), RECIPES (default
-# "best paper paper-imitate"; best-give-way is *best* with plans that give way). Expects
+# "best paper paper-imitate"; best-give-way is *best* with plans that give way, best-make-way
+# with plans that give way and make way). Expects
 # build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,6 +49,7 @@ for size in "${sizes[@]}"; do
     case $recipe in
       best) study best "$size" --mask --next-step --share-shapes ;;
       best-give-way) study best-give-way "$size" --mask --next-step --share-shapes --give-way ;;
+      best-make-way) study best-make-way "$size" --mask --next-step --share-shapes --give-way --make-way ;;
       paper) study paper "$size" --mask ;;
       # The paper's observation taught by DAgger from the greedy planner alone (no PPO).
       paper-imitate) study paper-imitate "$size" --mask --imitate 12 --imitate-episodes 64 --steps 0 ;;

@@ -43,6 +43,13 @@ decpomdp_add_program_test(smorphi_cli:maps_generate_bad_size EXPECT_FAILURE
 decpomdp_add_program_test(smorphi_cli:eval_greedy_json
   COMMAND ${_smorphi} eval --map ${_maps}/train/13_1.map --agents 2 --planner greedy --episodes 2 --seed 1 --json
   EXPECT "\"episodes\":\\[\\{\"steps\":[0-9]+,\"coverage\":100\\.0,\"return\":${_number},\"terminated\":true,\"reconfigurations\":[0-9]+\\},\\{[^]]*\\],\"mean_coverage\":100\\.0,\"mean_steps\":${_number},\"success_rate\":1\\.0,\"mean_return\":${_number},\"mean_reconfigurations\":${_number}\\}")
+decpomdp_add_program_test(smorphi_cli:eval_plan_json
+  COMMAND ${_smorphi} eval --map ${_maps}/test/13_2.map --agents 2 --planner plan --mask --next-step --share-shapes
+    --give-way --make-way --episodes 2 --seed 1 --json
+  EXPECT "\"planner\":\"plan\",.*\"success_rate\":")
+decpomdp_add_program_test(smorphi_cli:eval_plan_needs_the_plans EXPECT_FAILURE
+  COMMAND ${_smorphi} eval --map ${_maps}/test/13_2.map --agents 2 --planner plan --episodes 1 --seed 1
+  EXPECT "^smorphi: error: --planner: the planner 'plan' follows the robots' next-step plans, so it needs --next-step\n$")
 decpomdp_add_program_test(smorphi_cli:eval_random_fixed_shapes
   COMMAND ${_smorphi} eval --map ${_maps}/compare/13_1.map --agents 2 --planner random --fixed-shapes O,I --dynamic 3
     --episodes 2 --seed 2 --max-steps 200

@@ -36,6 +36,7 @@ struct Options {
   bool next_step = false;
   bool share_shapes = false;
   bool give_way = false;
+  bool make_way = false;
   std::size_t neighbours = 0;
   sm::ShapeSet shapes = sm::ShapeSet::smorphi();
 };
@@ -52,6 +53,7 @@ inline sm::World make(const std::vector<std::string>& rows, std::vector<sm::Pose
   config.next_step = options.next_step;
   config.share_shapes = options.share_shapes;
   config.give_way = options.give_way;
+  config.make_way = options.make_way;
   config.neighbours = options.neighbours;
   config.start = sm::StartState{std::move(robots), std::move(dynamic)};
   return sm::make_world(map, config);

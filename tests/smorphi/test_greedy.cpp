@@ -93,3 +93,47 @@ TEST_CASE("The planner labels states it did not lead to, on any map, the same wa
     for (int a : first) REQUIRE((a >= 0 && a < 5));
   }
 }
+
+TEST_CASE("The plan follower takes each robot's planned action, and a random allowed one without a plan",
+          "[smorphi][greedy]") {
+  namespace sm = decpomdp::smorphi;
+  sm::WorldConfig config;
+  config.robots = 3;
+  config.mask = sm::MaskMode::knowledge;
+  config.next_step = true;
+  config.share_shapes = true;
+  config.give_way = true;
+  config.make_way = true;
+  config.generate = sm::GeneratorOptions{};
+  config.generate->size = 16;
+  sm::World world = sm::make_world(
+      std::make_shared<const sm::MapData>(sm::load_map(greedy_maps::dir() / "train/16_1.map"), sm::ShapeSet::smorphi()),
+      config);
+  const std::size_t n = world.num_agents();
+  std::vector<float> obs(n * world.observation_size()), rewards(n);
+  std::vector<std::uint8_t> mask(n * world.max_action_count(), 1);
+  std::vector<int> actions(n);
+  sm::PlanFollower follower;
+  world.reset(7, obs);
+  follower.reset(7);
+  std::size_t planned = 0;
+  std::size_t unplanned = 0;
+  for (bool done = false; !done;) {
+    world.action_mask(mask);
+    follower.act({world.world(), world.agents(), obs, world.observation_size(), mask, world.max_action_count()}, actions);
+    for (std::size_t r = 0; r < n; ++r) {
+      const auto plan = world.observation_model().planned_action(world.world(), r);
+      if (plan) {
+        REQUIRE(actions[r] == *plan);
+        ++planned;
+      } else {
+        REQUIRE(mask[r * world.max_action_count() + static_cast<std::size_t>(actions[r])] == 1);
+        ++unplanned;
+      }
+    }
+    done = world.step(actions, obs, rewards).done();
+  }
+  CHECK(world.world().complete());
+  CHECK(planned > 100);
+  CHECK(unplanned > 0);
+}

@@ -31,12 +31,14 @@ Inputs inputs(const Scenario& w) {
   return in;
 }
 
-Options honest(bool give_way = false) {
+// The plans: 0 each robot's own, 1 giving way, 2 giving and making way.
+Options honest(int plans = 0) {
   Options o;
   o.mask = sm::MaskMode::knowledge;
   o.next_step = true;
   o.share_shapes = true;
-  o.give_way = give_way;
+  o.give_way = plans >= 1;
+  o.make_way = plans >= 2;
   return o;
 }
 
@@ -55,9 +57,9 @@ std::vector<std::string> with_unseen_walls() {
 }  // namespace
 
 TEST_CASE("A robot's inputs do not change with cells the team has not seen", "[smorphi][knowledge]") {
-  const bool give_way = GENERATE(false, true);
-  Scenario open(open_map(14, 14), team, {}, honest(give_way));
-  Scenario walled(with_unseen_walls(), team, {}, honest(give_way));
+  const int plans = GENERATE(0, 1, 2);
+  Scenario open(open_map(14, 14), team, {}, honest(plans));
+  Scenario walled(with_unseen_walls(), team, {}, honest(plans));
   REQUIRE(inputs(open) == inputs(walled));
   // The steps reveal cells that hold no difference; inputs stay equal step by step.
   for (const std::vector<int>& actions : {std::vector<int>{down, up}, {down, right}, {down, up}, {down, right}}) {
@@ -69,9 +71,9 @@ TEST_CASE("A robot's inputs do not change with cells the team has not seen", "[s
 }
 
 TEST_CASE("A robot's inputs do not change with dynamic obstacles outside every window", "[smorphi][knowledge]") {
-  const bool give_way = GENERATE(false, true);
-  Scenario a(open_map(14, 14), team, {{11, 11}}, honest(give_way));
-  Scenario b(open_map(14, 14), team, {{8, 2}}, honest(give_way));
+  const int plans = GENERATE(0, 1, 2);
+  Scenario a(open_map(14, 14), team, {{11, 11}}, honest(plans));
+  Scenario b(open_map(14, 14), team, {{8, 2}}, honest(plans));
   CHECK(inputs(a) == inputs(b));
   // One that robot 0 sees is in its observation and its mask (it blocks moving right).
   Scenario seen(open_map(14, 14), team, {{2, 0}}, honest());

@@ -807,6 +807,80 @@ TEST_CASE("The give-way option: two robots no longer both plan into the one cell
 }
 
 namespace {
+// An action the rules refuse at once (a robot that takes it stays: there is no stay action).
+int refused_action(const Scenario& w, std::size_t r) {
+  std::array<std::int32_t, sm::max_modules> cells{};
+  for (int a = 0; a < 5; ++a) {
+    if (!sm::passes_first_check(w.state(), r, w.world().agents()[r].propose(w.pose(r), a), cells)) return a;
+  }
+  FAIL("robot " << r << " has no refused action");
+  return 0;
+}
+
+// Steps a scenario with every robot taking its planned action, or a refused one (waiting)
+// when it has none, until the map is covered or `steps` have passed; returns the steps taken.
+int follow_plans(Scenario& w, int steps) {
+  const sm::MapReconstruction& model = w.world().observation_model();
+  int t = 0;
+  for (; t < steps && !w.state().complete(); ++t) {
+    std::vector<int> actions;
+    for (std::size_t r = 0; r < w.state().robots(); ++r) {
+      const auto planned = model.planned_action(w.state(), r);
+      actions.push_back(planned ? *planned : refused_action(w, r));
+    }
+    w.step(actions);
+  }
+  return t;
+}
+}  // namespace
+
+TEST_CASE("The make-way option: two O robots that start in a room whose exit only the I passes cover the map",
+          "[smorphi][observation]") {
+  // The top-left room of test map 13_2 (x 0..5, y 0..4; its one exit the slit at (6, 1)),
+  // two O robots in it. Following plans that only give way (a robot without a plan waits),
+  // they stop short of the map: one comes to stand in the other's way, and neither has a
+  // plan from then on.
+  const std::vector<Pose> team{{{4, 0}, shape_o}, {{4, 2}, shape_o}};
+  Options options;
+  options.next_step = true;
+  options.share_shapes = true;
+  options.give_way = true;
+  Scenario stuck(rooms_13_2, team, {}, options);
+  CHECK(follow_plans(stuck, 400) == 400);
+  CHECK_FALSE(stuck.state().complete());
+  CHECK_FALSE(stuck.world().observation_model().planned_action(stuck.state(), 0).has_value());
+  CHECK_FALSE(stuck.world().observation_model().planned_action(stuck.state(), 1).has_value());
+  // Making way, the one in the way steps out of the other's plan: the plans alone cover the
+  // whole map.
+  options.make_way = true;
+  Scenario out(rooms_13_2, team, {}, options);
+  CHECK(follow_plans(out, 400) < 400);
+  CHECK(out.state().complete());
+  // The plans that make way use only what the team knows: with a wall more in the
+  // bottom-right room they are the same until a robot sees it.
+  std::vector<std::string> walled = rooms_13_2;
+  walled[11][11] = '@';
+  Scenario a(rooms_13_2, team, {}, options);
+  Scenario b(walled, team, {}, options);
+  int same = 0;
+  for (; !a.world().observation_model().known({11, 11}); ++same) {
+    std::vector<int> actions;
+    for (std::size_t r = 0; r < 2; ++r) {
+      const auto planned = a.world().observation_model().planned_action(a.state(), r);
+      REQUIRE(planned == b.world().observation_model().planned_action(b.state(), r));
+      actions.push_back(planned ? *planned : refused_action(a, r));
+    }
+    a.step(actions);
+    b.step(actions);
+    REQUIRE(a.pose(0) == b.pose(0));
+    REQUIRE(a.pose(1) == b.pose(1));
+  }
+  // The waiting had ended before the wall came into view: a robot had left the room.
+  CHECK((a.pose(0).anchor.x >= 6 || a.pose(1).anchor.x >= 6));
+  CHECK(same > 10);
+}
+
+namespace {
 // A view that allows every step, to read where an action leads.
 struct AnyView {
   [[nodiscard]] bool fits(std::size_t, Cell) const { return true; }
@@ -827,6 +901,49 @@ std::set<std::size_t> entered(const sm::WorldState& s, std::size_t robot, int ac
   return cells;
 }
 }  // namespace
+
+TEST_CASE("A search of the placement graph leaves the whole plan behind it", "[smorphi][legality]") {
+  // The static map alone: an O at (0, 0) in the top-left room of test map 13_2, to cover (7, 1)
+  // beyond the slit that only the I passes.
+  const sm::MapData map(sm::Grid::from_rows(rooms_13_2), sm::ShapeSet::smorphi());
+  struct StaticView {
+    const sm::MapData* map;
+    [[nodiscard]] bool free(Cell c) const { return map->grid().in_bounds(c) && map->grid().free(c); }
+    [[nodiscard]] bool fits(std::size_t shape, Cell anchor) const {
+      return std::ranges::all_of(map->shapes().shape(shape).footprint, [&](Cell f) { return free(anchor + f); });
+    }
+    [[nodiscard]] bool clear(std::size_t t, Cell anchor) const {
+      return std::ranges::all_of(map->shapes().transitions()[t].workspace, [&](Cell w) { return free(anchor + w); });
+    }
+  };
+  const StaticView view{&map};
+  const auto covers = [&](std::size_t shape, Cell anchor) {
+    return std::ranges::any_of(map.shapes().shape(shape).footprint, [&](Cell f) { return anchor + f == Cell{7, 1}; });
+  };
+  sm::SearchScratch scratch;
+  const int first = sm::first_action(map.shapes(), 13, 13, shape_o, {0, 0}, true, view, covers, scratch);
+  REQUIRE(first >= 0);
+  REQUIRE(scratch.goal >= 0);
+  // Walked back from the goal, every step is allowed from the placement before it and leads
+  // to the next; the first is the action returned, and the plan reconfigures on the way.
+  const std::size_t n = 13 * 13;
+  const auto pose = [&](std::int32_t id) {
+    return Pose{map.grid().cell(static_cast<std::size_t>(id) % n), static_cast<std::size_t>(id) / n};
+  };
+  const Pose goal = pose(scratch.goal);
+  CHECK(covers(goal.shape, goal.anchor));
+  std::vector<int> plan;
+  for (std::int32_t v = scratch.goal; v != scratch.start; v = scratch.parent[static_cast<std::size_t>(v)]) {
+    const Pose from = pose(scratch.parent[static_cast<std::size_t>(v)]);
+    sm::Step step;
+    REQUIRE(sm::allowed(map.shapes(), from.shape, from.anchor, scratch.via[static_cast<std::size_t>(v)], true, view, step));
+    CHECK(Pose{step.anchor, step.shape} == pose(v));
+    plan.insert(plan.begin(), step.action);
+  }
+  CHECK(pose(scratch.start) == Pose{{0, 0}, shape_o});
+  CHECK(plan.front() == first);
+  CHECK(std::ranges::count(plan, reconfigure) == 1);
+}
 
 TEST_CASE("The give-way option: no two robots' plans enter the same cell, and the first robot plans as alone",
           "[smorphi][observation]") {

@@ -50,6 +50,15 @@ if(TARGET smorphi)
   decpomdp_add_program_test(smorphi:eval_give_way_refused_by_a_policy_without EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${_paper_policy} --give-way --episodes 1 --seed 1
     EXPECT "^smorphi: error: [^\n]*13x13-2-paper.ckpt was trained with --give-way false, not true")
+  # Plans that make way need plans that give way; a file without them refuses them.
+  decpomdp_add_program_test(smorphi:eval_make_way_needs_give_way EXPECT_FAILURE
+    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --planner greedy --next-step --share-shapes --make-way
+      --episodes 1 --seed 1
+    EXPECT "^smorphi: error: --make-way needs --give-way [^\n]*\n$")
+  decpomdp_add_program_test(smorphi:eval_make_way_refused_by_a_policy_without EXPECT_FAILURE
+    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${_policy} --make-way
+      --episodes 1 --seed 1
+    EXPECT "^smorphi: error: [^\n]*13x13-2-best.ckpt was trained with --make-way false, not true")
   decpomdp_add_program_test(smorphi:eval_policy_missing EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
       --policy ${CMAKE_CURRENT_BINARY_DIR}/none.ckpt

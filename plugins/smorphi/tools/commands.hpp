@@ -22,6 +22,7 @@
 
 #include "whole_number.hpp"
 
+#include <decpomdp/smorphi/controller.hpp>
 #include <decpomdp/smorphi/robot.hpp>
 #include <decpomdp/smorphi/shapes.hpp>
 #include <decpomdp/smorphi/world.hpp>
@@ -91,6 +92,7 @@ struct WorldFlags {
   bool next_step = false;    ///< observations hold the planned action (an extension)
   bool share_shapes = false; ///< robots share and observe each other's shapes (an extension)
   bool give_way = false;     ///< the next-step plans give way by robot index (an extension)
+  bool make_way = false;     ///< with give_way, they also make way (an extension)
   std::size_t neighbours = 0; ///< `--neighbours K`: the team-invariant observation of the K nearest robots (0: the paper's)
   std::optional<std::size_t> dynamic;
   std::optional<int> max_steps;
@@ -102,8 +104,14 @@ struct WorldFlags {
 void add_world_flags(CLI::App& command, WorldFlags& flags);
 
 /// The world configuration these flags describe (on maps of the flags' shapes). Throws
-/// UsageError on a bad `--fixed-shapes` or a `--give-way` without `--next-step --share-shapes`.
+/// UsageError on a bad `--fixed-shapes`, a `--give-way` without `--next-step --share-shapes` or
+/// a `--make-way` without `--give-way`.
 decpomdp::smorphi::WorldConfig world_config(const WorldFlags& flags);
+
+/// The baseline planner of a name (random, greedy or plan) for the world of the flags.
+/// Throws UsageError, naming the option, on an unknown name or "plan" without `--next-step`.
+std::unique_ptr<decpomdp::smorphi::Controller> make_baseline(const std::string& name, const WorldFlags& flags,
+                                                             const std::string& option);
 
 /// What a policy needs of the world, as the policy file and config.json record it: mask
 /// mode, window, next-step and shared-shapes options, robots, fixed shapes, the shape

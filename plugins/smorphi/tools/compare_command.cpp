@@ -1,6 +1,6 @@
 // smorphi compare --size N [--agents N] --algos mappo,ippo --seeds K [--steps N] [world flags] [--generated]
 //                 [--preset NAME] [--set FIELD=VALUE]... [--fixed-shapes O,I] [--imitate ROUNDS ...] [--threads T]
-//                 [--episodes E] [--eval-seed S] [--baselines greedy,random] [--policy last|best]
+//                 [--episodes E] [--eval-seed S] [--baselines greedy,random,plan] [--policy last|best]
 //                 [--eval-maps test|validation|compare|generated:FIRST:COUNT] --out DIR [--runs RUNS] [--overwrite]
 //
 // Trains every algorithm with seeds 1..K (up to T runs at once, one thread each; a run's
@@ -169,12 +169,6 @@ sm::World eval_world(const NamedMap& map, const WorldFlags& flags) {
   return sm::make_world(map.data, world_config(flags));
 }
 
-std::unique_ptr<sm::Controller> baseline(const std::string& name) {
-  if (name == "greedy") return std::make_unique<sm::GreedyController>();
-  if (name == "random") return std::make_unique<sm::RandomController>();
-  throw UsageError("--baselines: unknown planner '" + name + "' (known: greedy, random)");
-}
-
 double metric_of(const sm::EpisodeResult& e, const std::string& metric) {
   if (metric == "success") return e.terminated ? 100.0 : 0.0;  // % of episodes at full coverage
   if (metric == "coverage") return e.coverage;
@@ -236,7 +230,7 @@ void run_compare(CompareOptions o) {
       throw UsageError("--algos: unknown algorithm '" + a + "' (known: " + decpomdp::known_algorithms() + ")");
     }
   }
-  for (const std::string& b : o.baselines) static_cast<void>(baseline(b));
+  for (const std::string& b : o.baselines) static_cast<void>(make_baseline(b, o.train, "--baselines"));
   const fs::path out = o.out;
   const fs::path runs_dir = o.runs.empty() ? out : fs::path(o.runs);
   std::vector<NamedMap> test_maps;  // loaded once, shared by every evaluation
@@ -344,7 +338,7 @@ void run_compare(CompareOptions o) {
     if (row.learned) {
       controller = std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(row.players[r].policy), false);
     } else {
-      controller = baseline(row.name);
+      controller = make_baseline(row.name, o.train, "--baselines");
     }
     for (const NamedMap& map : test_maps) {
       sm::World world = eval_world(map, row.learned ? row.players[r].world : o.train);
@@ -510,7 +504,8 @@ void add_compare_command(CLI::App& app) {
   c->add_option("--eval-seed", o->eval_seed, "Evaluation seed of run 1 (run s uses this + s - 1)")
       ->capture_default_str()
       ->check(whole_number(false));
-  c->add_option("--baselines", *baselines, "Comma-separated planners evaluated as rows (greedy, random; empty: none)")
+  c->add_option("--baselines", *baselines,
+                "Comma-separated planners evaluated as rows (greedy, random, plan; empty: none)")
       ->capture_default_str();
   c->add_option("--policy", o->policy, "Which policy of each run: last or best")
       ->check(CLI::IsMember({"last", "best"}))

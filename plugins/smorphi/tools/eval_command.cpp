@@ -1,4 +1,4 @@
-// smorphi eval (--map FILE... | --generated SIZE:FIRST:COUNT) --agents N (--planner random|greedy | --policy FILE)
+// smorphi eval (--map FILE... | --generated SIZE:FIRST:COUNT) --agents N (--planner random|greedy|plan | --policy FILE)
 //              [world flags] --episodes E --seed S [--trace FILE] [--json] [--show] [...]
 //
 // Several maps: the same episode seeds on each; the summary pools all episodes and each
@@ -69,9 +69,7 @@ class Observers final : public sm::EpisodeObserver {
 // The controller named on the command line.
 std::unique_ptr<sm::Controller> make_controller(const EvalOptions& o) {
   if (!o.policy.empty()) return std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(o.policy), !o.sample);
-  if (o.planner == "random") return std::make_unique<sm::RandomController>();
-  if (o.planner == "greedy") return std::make_unique<sm::GreedyController>();
-  throw UsageError("--planner: unknown planner '" + o.planner + "'");
+  return make_baseline(o.planner, o, "--planner");
 }
 
 std::vector<NamedMap> eval_maps(const EvalOptions& o) {
@@ -236,10 +234,13 @@ void adopt_policy_world(const nlohmann::json& trained, const CLI::App& command, 
     agree(flag, count(flag), *value, trained[key]);
     *value = trained[key].get<bool>();
   }
-  if (trained.contains("agents")) {  // a file without "give_way" was trained without it
-    const nlohmann::json give_way = trained.value("give_way", nlohmann::json(false));
-    agree("--give-way", count("--give-way"), f.give_way, give_way);
-    f.give_way = give_way.get<bool>();
+  if (trained.contains("agents")) {  // a file without "give_way" or "make_way" was trained without it
+    for (const auto& [flag, key, value] : {std::tuple{"--give-way", "give_way", &f.give_way},
+                                           std::tuple{"--make-way", "make_way", &f.make_way}}) {
+      const nlohmann::json recorded = trained.value(key, nlohmann::json(false));
+      agree(flag, count(flag), *value, recorded);
+      *value = recorded.get<bool>();
+    }
   }
   if (trained.contains("shape_set")) {
     const sm::ShapeSet recorded = sm::shape_set_from_json(trained["shape_set"], file + ": environment.shape_set");
@@ -271,8 +272,10 @@ void add_eval_command(CLI::App& app) {
                 "Instead of --map: COUNT maps of the generator, SIZE x SIZE with seeds FIRST, FIRST + 1, ...")
       ->excludes(map);
   c->add_option("--agents", o->agents, "Number of robots (default: the policy's, else 2)")->check(CLI::Range(1, 64));
-  c->add_option("--planner", o->planner, "Who acts: random (uniform actions) or greedy (shape-aware BFS planner)")
-      ->check(CLI::IsMember({"random", "greedy"}));
+  c->add_option("--planner", o->planner,
+                "Who acts: random (uniform actions), greedy (shape-aware BFS planner that sees the whole world) or "
+                "plan (each robot follows its own next-step plan; needs --next-step)")
+      ->check(CLI::IsMember({"random", "greedy", "plan"}));
   c->add_option("--policy", o->policy,
                 "A trained policy (policy.ckpt of smorphi train): each robot acts on its own observation")
       ->excludes("--planner");
@@ -382,6 +385,9 @@ void add_world_flags(CLI::App& c, WorldFlags& f) {
   c.add_flag("--give-way", f.give_way,
              "With --next-step --share-shapes: the robots plan in index order and each plan gives way to the plans "
              "before it (the cells they enter count as held), so two robots no longer both plan into one cell");
+  c.add_flag("--make-way", f.make_way,
+             "With --give-way: the robots without a plan step out of the way of the first robot that has a plan "
+             "only if the others were not there (an extension)");
   c.add_option("--neighbours", f.neighbours,
                "Observe the K nearest other robots, relative to the robot, instead of every robot by index: the "
                "observation's length then depends on neither the team nor the map, and one policy serves every team "
@@ -398,6 +404,9 @@ sm::WorldConfig world_config(const WorldFlags& flags) {
   if (flags.give_way && !(flags.next_step && flags.share_shapes)) {
     throw UsageError("--give-way needs --next-step and --share-shapes (the plans it orders, on shapes every robot knows)");
   }
+  if (flags.make_way && !flags.give_way) {
+    throw UsageError("--make-way needs --give-way (it makes way for the plans ordered by index)");
+  }
   sm::WorldConfig config;
   config.robots = flags.agents;
   config.robot_options = parse_fixed_shapes(flags.fixed_shapes, flags.agents, flags.shapes);
@@ -406,10 +415,21 @@ sm::WorldConfig world_config(const WorldFlags& flags) {
   config.next_step = flags.next_step;
   config.share_shapes = flags.share_shapes;
   config.give_way = flags.give_way;
+  config.make_way = flags.make_way;
   config.neighbours = flags.neighbours;
   config.max_steps = flags.max_steps;
   config.mask = flags.oracle_mask ? sm::MaskMode::oracle : flags.mask ? sm::MaskMode::knowledge : sm::MaskMode::none;
   return config;
+}
+
+std::unique_ptr<sm::Controller> make_baseline(const std::string& name, const WorldFlags& flags,
+                                             const std::string& option) {
+  std::unique_ptr<sm::Controller> planner = sm::make_planner(name);
+  if (!planner) throw UsageError(option + ": unknown planner '" + name + "' (known: random, greedy, plan)");
+  if (name == "plan" && !flags.next_step) {
+    throw UsageError(option + ": the planner 'plan' follows the robots' next-step plans, so it needs --next-step");
+  }
+  return planner;
 }
 
 nlohmann::json world_options_json(const WorldFlags& flags) {
@@ -425,6 +445,7 @@ nlohmann::json world_options_json(const WorldFlags& flags) {
           {"shapes", names}};
   if (flags.neighbours > 0) j["neighbours"] = flags.neighbours;  // absent: the paper's layout, as in older files
   if (flags.give_way) j["give_way"] = true;                       // absent: plans that do not give way
+  if (flags.make_way) j["make_way"] = true;                       // absent: plans that do not make way
   // The paper's set is what a file without `shape_set` means, so its policies stay as they were.
   if (!(flags.shapes == sm::ShapeSet::smorphi())) j["shape_set"] = sm::shape_set_json(flags.shapes);
   return j;

@@ -112,6 +112,7 @@ nlohmann::json world_section(const TrainOptions& o) {
   s["next_step"] = o.next_step;
   s["share_shapes"] = o.share_shapes;
   if (o.give_way) s["give_way"] = true;  // absent in older runs, which resume as before
+  if (o.make_way) s["make_way"] = true;
   if (!(o.shapes == sm::ShapeSet::smorphi())) s["shapes"] = sm::shape_set_json(o.shapes);
   s["dynamic_obstacles"] = o.dynamic ? nlohmann::json(*o.dynamic) : nlohmann::json("default");
   s["max_steps"] = o.max_steps ? nlohmann::json(*o.max_steps) : nlohmann::json("default");

@@ -103,10 +103,14 @@ void for_each_step(const ShapeSet& shapes, std::size_t shape, Cell anchor, bool 
   }
 }
 
-/// @brief Scratch space of first_action(), reused across calls.
+/// @brief Scratch space of first_action(), reused across calls, and the path it found.
 struct SearchScratch {
   std::vector<int> first;              ///< per placement id: its plan's first action (-1 unreached)
   std::vector<std::int32_t> queue;     ///< placement ids in breadth-first order
+  std::vector<std::int32_t> parent;    ///< per reached placement id: the placement it was reached from
+  std::vector<std::int16_t> via;       ///< per reached placement id: the action that reached it
+  std::int32_t start = -1;             ///< the last search's start placement id
+  std::int32_t goal = -1;              ///< the goal placement id it reached (-1: none)
 };
 
 /// @brief Breadth-first search of the placement graph: the first action of a shortest
@@ -122,7 +126,8 @@ struct SearchScratch {
 /// @param view What blocks (it must never let a placement's anchor leave the map).
 /// @param goal `goal(shape, anchor)`: whether the search may stop at a placement (the start
 /// itself is never a goal).
-/// @param scratch Reused buffers.
+/// @param scratch Reused buffers; afterwards `goal` and the `parent` and `via` entries from it
+/// back to `start` give the whole plan.
 /// @return The first action, or -1 when no goal is reachable.
 template <MapView V, class Goal>
 [[nodiscard]] int first_action(const ShapeSet& shapes, int width, int height, std::size_t shape, Cell anchor,
@@ -133,8 +138,12 @@ template <MapView V, class Goal>
     return static_cast<std::int32_t>(s * n + static_cast<std::size_t>(a.y) * w + static_cast<std::size_t>(a.x));
   };
   scratch.first.assign(shapes.size() * n, -1);
+  scratch.parent.resize(shapes.size() * n);  // read only where `first` says reached
+  scratch.via.resize(shapes.size() * n);
   scratch.queue.clear();
   const std::int32_t start = id(shape, anchor);
+  scratch.start = start;
+  scratch.goal = -1;
   scratch.first[static_cast<std::size_t>(start)] = 0;
   scratch.queue.push_back(start);
   for (std::size_t head = 0; head < scratch.queue.size(); ++head) {
@@ -149,8 +158,11 @@ template <MapView V, class Goal>
       int& first = scratch.first[static_cast<std::size_t>(v)];
       if (first >= 0) return;
       first = head == 0 ? step.action : inherited;
+      scratch.parent[static_cast<std::size_t>(v)] = static_cast<std::int32_t>(u);
+      scratch.via[static_cast<std::size_t>(v)] = static_cast<std::int16_t>(step.action);
       if (goal(step.shape, step.anchor)) {
         found = first;
+        scratch.goal = v;
         return;
       }
       scratch.queue.push_back(v);

@@ -102,6 +102,9 @@ struct ObservationOptions {
   /// the next-step plans give way by robot index (planned_action(); an extension that needs
   /// next_step and share_shapes)
   bool give_way = false;
+  /// with give_way, the plans also make way (planned_action(): robots without a plan step
+  /// out of the way of one that waits for them; an extension)
+  bool make_way = false;
 };
 
 /// @brief The observation model: egocentric windows plus the team's reconstructed map;
@@ -118,6 +121,9 @@ class MapReconstruction {
     if (options_.window < 1) throw std::invalid_argument("MapReconstruction: the window side must be at least 1");
     if (options_.give_way && !(options_.next_step && options_.share_shapes)) {
       throw std::invalid_argument("MapReconstruction: plans that give way need the next-step and shared-shapes options");
+    }
+    if (options_.make_way && !options_.give_way) {
+      throw std::invalid_argument("MapReconstruction: plans that make way need the give-way option");
     }
     prepare(map);
   }
@@ -137,6 +143,9 @@ class MapReconstruction {
   /// @brief Whether the next-step plans give way by robot index.
   /// @return The option.
   [[nodiscard]] bool give_way() const noexcept { return options_.give_way; }
+  /// @brief Whether the next-step plans also make way.
+  /// @return The option.
+  [[nodiscard]] bool make_way() const noexcept { return options_.make_way; }
   /// @brief The nearest-robot slots of the team-invariant layout.
   /// @return K, or 0 for the paper's layout.
   [[nodiscard]] std::size_t neighbours() const noexcept { return options_.neighbours; }
@@ -317,6 +326,16 @@ class MapReconstruction {
   /// both step into the one free cell between them (the rules then refuse both, again and
   /// again) no longer plan the same step. With shared shapes every robot knows what the
   /// others know of the robots, so it computes the plans before its own exactly.
+  ///
+  /// With the make-way option too, the robots make way for one that cannot go on. After
+  /// every robot has planned, the first robot without a plan (in index order) that has one
+  /// as if the other robots were not there (the plans' cells still held) waits, and the
+  /// robots without a plan that stand in any cell of that whole plan (the placements it
+  /// enters and the workspaces it sweeps) plan the shortest way out of them, their first
+  /// action clear of the robots and the plans' cells; when none of them can, the next such
+  /// robot is served instead. Two O robots shut in a small room whose exit only the I passes,
+  /// each in the way of the other's reconfiguration, then no longer both wait for ever: one
+  /// steps out of the other's way, which can then reconfigure and leave.
   /// @param state The world (read only through what the robot knows).
   /// @param robot Robot index.
   /// @return The action (0 up, 1 down, 2 left, 3 right, 4 + k the k-th reconfiguration of
@@ -522,9 +541,10 @@ class MapReconstruction {
   }
 
   // planned_action() without the plans before it: the search on what `robot` knows, with
-  // the cells of claimed_ held by robots too (empty without give_way).
-  int plan_of(const WorldState& state, std::size_t robot) const {
-    gather_knowledge(state, robot);
+  // the cells of claimed_ held by robots too (empty without give_way); with past_others,
+  // only those (the other robots ignored).
+  int plan_of(const WorldState& state, std::size_t robot, bool past_others = false) const {
+    gather_knowledge(state, robot, !past_others);
     const MapData& map = *state.map;
     for (const std::size_t cell : claimed_) robot_seen_[cell] = epoch_;
     const ShapeSet& shapes = map.shapes();
@@ -552,7 +572,76 @@ class MapReconstruction {
       plans_.push_back(plan_of(state, r));
       if (plans_.back() >= 0) claim(state, r, plans_.back());
     }
+    if (options_.make_way) make_way(state);
     return plans_;
+  }
+
+  // With make_way, after the plans in index order: the first robot without a plan that has a
+  // plan past the others (want_past_others()) which some robot without a plan can step out
+  // of (way_out()) is served: those robots get their ways out, and it keeps no plan (it
+  // waits for them).
+  void make_way(const WorldState& state) const {
+    for (std::size_t waiting = 0; waiting < state.robots(); ++waiting) {
+      if (plans_[waiting] >= 0 || !want_past_others(state, waiting)) continue;
+      bool served = false;
+      for (std::size_t r = 0; r < state.robots(); ++r) {
+        if (r == waiting || plans_[r] >= 0) continue;
+        plans_[r] = way_out(state, r);
+        if (plans_[r] >= 0) claim(state, r, plans_[r]);
+        served = served || plans_[r] >= 0;
+      }
+      if (served) return;
+    }
+  }
+
+  // Stamps (wanted_, want_epoch_) the cells of robot `robot`'s whole plan past the others:
+  // every placement it enters and every reconfiguration workspace it sweeps. false if it has
+  // no such plan.
+  bool want_past_others(const WorldState& state, std::size_t robot) const {
+    if (plan_of(state, robot, true) < 0) return false;
+    if (++want_epoch_ == 0) {
+      std::fill(wanted_.begin(), wanted_.end(), 0U);
+      want_epoch_ = 1;
+    }
+    const MapData& map = *state.map;
+    const std::size_t n = map.cells();
+    const auto placement = [&](std::int32_t id) {
+      const auto i = static_cast<std::size_t>(id);
+      return std::pair{i / n, map.grid().cell(i % n)};
+    };
+    for (std::int32_t v = search_.goal; v != search_.start; v = search_.parent[static_cast<std::size_t>(v)]) {
+      const auto [shape, anchor] = placement(v);
+      for (const Cell f : map.shapes().shape(shape).footprint) wanted_[map.grid().index(anchor + f)] = want_epoch_;
+      const int action = search_.via[static_cast<std::size_t>(v)];
+      if (action < 4) continue;
+      const auto [from_shape, from] = placement(search_.parent[static_cast<std::size_t>(v)]);
+      const std::size_t t = map.shapes().transitions_from(from_shape)[static_cast<std::size_t>(action - 4)];
+      for (const Cell w : map.shapes().transitions()[t].workspace) wanted_[map.grid().index(from + w)] = want_epoch_;
+    }
+    return true;
+  }
+
+  // Whether a placement holds a cell of the plan want_past_others() stamped last.
+  bool holds_wanted(const MapData& map, std::size_t shape, Cell anchor) const {
+    for (const Cell f : map.shapes().shape(shape).footprint) {
+      if (wanted_[map.grid().index(anchor + f)] == want_epoch_) return true;
+    }
+    return false;
+  }
+
+  // For a robot standing in wanted cells, the first action of a shortest way to a placement
+  // clear of them, on what it knows with the other robots and claimed_ held (the wanted
+  // cells are passable on the way: the robot is in them already); -1 if it stands in none or
+  // has no way out.
+  int way_out(const WorldState& state, std::size_t robot) const {
+    const MapData& map = *state.map;
+    const Pose& p = state.poses[robot];
+    if (!holds_wanted(map, p.shape, p.anchor)) return -1;
+    gather_knowledge(state, robot);
+    for (const std::size_t cell : claimed_) robot_seen_[cell] = epoch_;
+    return first_action(map.shapes(), map.width(), map.height(), p.shape, p.anchor, may_reconfigure(robot),
+                        KnownView{this, &map, Purpose::plan},
+                        [&](std::size_t shape, Cell anchor) { return !holds_wanted(map, shape, anchor); }, search_);
   }
 
   // Adds to claimed_ the cells that robot `robot`'s planned action enters, right after
@@ -580,8 +669,8 @@ class MapReconstruction {
 
   // Marks what robot `robot` knows of the others and of the dynamic obstacles now: the
   // modules and obstacles in its window, the others' anchors, and their footprints when
-  // shapes are shared.
-  void gather_knowledge(const WorldState& state, std::size_t robot) const {
+  // shapes are shared; with robots false, the dynamic obstacles only (no robot held).
+  void gather_knowledge(const WorldState& state, std::size_t robot, bool robots = true) const {
     const MapData& map = *state.map;
     if (++epoch_ == 0) {  // the stamps wrapped around: forget them all
       std::fill(robot_seen_.begin(), robot_seen_.end(), 0U);
@@ -596,12 +685,12 @@ class MapReconstruction {
         const std::uint8_t occ = state.occupancy[i];
         if (occ == dynamic_mark) {
           dynamic_seen_[i] = epoch_;
-        } else if (occ != 0 && occ != own) {
+        } else if (robots && occ != 0 && occ != own) {
           robot_seen_[i] = epoch_;
         }
       }
     }
-    for (std::size_t r = 0; r < state.robots(); ++r) {
+    for (std::size_t r = 0; r < state.robots() && robots; ++r) {
       if (r == robot) continue;
       const Pose& p = state.poses[r];
       if (!options_.share_shapes) {
@@ -647,6 +736,8 @@ class MapReconstruction {
     robot_seen_.assign(map.cells(), 0U);
     dynamic_seen_.assign(map.cells(), 0U);
     epoch_ = 0;
+    wanted_.assign(map.cells(), 0U);
+    want_epoch_ = 0;
     boxes_.clear();
     for (const Shape& s : map.shapes().shapes()) {
       Cell lo = s.footprint.front();
@@ -679,6 +770,8 @@ class MapReconstruction {
   mutable std::uint64_t plans_for_ = ~std::uint64_t{0};  // updates_ when plans_ was searched
   mutable std::vector<int> plans_;            // ordered_plans(): per robot, its first action or -1
   mutable std::vector<std::size_t> claimed_;  // ordered_plans(): cells the plans so far enter
+  mutable std::vector<std::uint32_t> wanted_;  // make_way(): per cell, want_epoch_ when a waiting robot's plan needs it
+  mutable std::uint32_t want_epoch_ = 0;
 };
 
 static_assert(decpomdp::ObservationModel<MapReconstruction, WorldState>);

@@ -1,15 +1,18 @@
 /// @file planners.hpp
-/// @brief The two baselines: uniformly random actions, and a classical shape-aware greedy
-/// planner (each robot heads by breadth-first search in configuration space to the nearest
-/// uncovered coverable cell, avoiding the cells the others reserve).
+/// @brief The baselines: uniformly random actions, a classical shape-aware greedy planner
+/// (each robot heads by breadth-first search in configuration space to the nearest
+/// uncovered coverable cell, avoiding the cells the others reserve) and the robots' own
+/// next-step plans followed as they are.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "decpomdp/random.hpp"
@@ -17,6 +20,20 @@
 #include "decpomdp/smorphi/dynamics.hpp"
 
 namespace decpomdp::smorphi {
+
+/// @brief A uniformly random action among those a mask row allows.
+/// @param allowed The row (at least one flag set: the worlds' masks never clear them all).
+/// @param rng The generator.
+/// @return The action.
+inline int random_allowed(std::span<const std::uint8_t> allowed, Rng& rng) {
+  std::size_t count = 0;
+  for (std::uint8_t a : allowed) count += a != 0 ? 1 : 0;
+  auto pick = rng.uniform_int(count);
+  for (std::size_t a = 0; a < allowed.size(); ++a) {
+    if (allowed[a] != 0 && pick-- == 0) return static_cast<int>(a);
+  }
+  return 0;
+}
 
 /// @brief Uniformly random actions (among the allowed ones when the action mask is on).
 class RandomController final : public Controller {
@@ -31,17 +48,35 @@ class RandomController final : public Controller {
   /// @param decision The step's inputs (the mask is used).
   /// @param actions Receives the actions.
   void act(const Decision& decision, std::span<int> actions) override {
+    for (std::size_t r = 0; r < actions.size(); ++r) actions[r] = random_allowed(decision.allowed(r), rng_);
+  }
+
+ private:
+  Rng rng_{0};
+};
+
+/// @brief The robots' own next-step plans, followed as they are: a decentralised baseline
+/// that knows only what the robots know (MapReconstruction::planned_action()). Each robot
+/// takes its planned action, read from the planned-action one-hot that ends its observation
+/// (so the world needs the next-step option), or a uniformly random allowed action when it
+/// has no plan.
+class PlanFollower final : public Controller {
+ public:
+  /// @brief The name.
+  /// @return "plan".
+  [[nodiscard]] std::string name() const override { return "plan"; }
+  /// @brief Reseeds the generator of the actions without a plan.
+  /// @param seed The episode's controller seed.
+  void reset(std::uint64_t seed) override { rng_.reseed(seed); }
+  /// @brief Each robot's planned action, or a random allowed one.
+  /// @param decision The step's inputs (observations with the planned action, and the mask).
+  /// @param actions Receives the actions.
+  void act(const Decision& decision, std::span<int> actions) override {
     for (std::size_t r = 0; r < actions.size(); ++r) {
-      const auto allowed = decision.allowed(r);
-      std::size_t count = 0;
-      for (std::uint8_t a : allowed) count += a != 0 ? 1 : 0;
-      auto pick = rng_.uniform_int(count);
-      for (std::size_t a = 0; a < allowed.size(); ++a) {
-        if (allowed[a] != 0 && pick-- == 0) {
-          actions[r] = static_cast<int>(a);
-          break;
-        }
-      }
+      const auto plan = decision.observation(r).last(decision.action_count);
+      const auto planned = std::ranges::find(plan, 1.0f);
+      actions[r] = planned != plan.end() ? static_cast<int>(planned - plan.begin())
+                                         : random_allowed(decision.allowed(r), rng_);
     }
   }
 
@@ -841,5 +876,16 @@ class GreedyController final : public Controller {
   std::vector<Option> options_b_;
   std::vector<std::size_t> scratch_robots_;
 };
+
+/// @brief The baseline of a name, for the command line: "random" (RandomController), "greedy"
+/// (GreedyController) or "plan" (PlanFollower, which needs the next-step option).
+/// @param name The name.
+/// @return A new controller, or nullptr for any other name.
+inline std::unique_ptr<Controller> make_planner(std::string_view name) {
+  if (name == "random") return std::make_unique<RandomController>();
+  if (name == "greedy") return std::make_unique<GreedyController>();
+  if (name == "plan") return std::make_unique<PlanFollower>();
+  return nullptr;
+}
 
 }  // namespace decpomdp::smorphi

@@ -57,6 +57,7 @@ struct WorldConfig {
   bool next_step = false;                         ///< observations also hold MapReconstruction::planned_action() (an extension)
   bool share_shapes = false;                      ///< robots share their shapes too, and observe them (an extension)
   bool give_way = false;                          ///< next-step plans give way by robot index (ObservationOptions; an extension)
+  bool make_way = false;                          ///< with give_way, they also make way (ObservationOptions; an extension)
   std::size_t neighbours = 0;                     ///< K > 0: the team-invariant observation of the K nearest robots (ObservationOptions)
   std::optional<int> max_steps;                   ///< t_s; default 1000 + 50 (N - 2)
   MaskMode mask = MaskMode::none;                 ///< which action mask the world offers
@@ -132,6 +133,7 @@ template <class Reward = TableOne>
   for (const auto& robot : robots) seen.fixed_shape.push_back(robot.fixed_shape() ? 1 : 0);
   seen.neighbours = config.neighbours;
   seen.give_way = config.give_way;
+  seen.make_way = config.make_way;
   MapReconstruction observation(*map, std::move(seen));
   return BasicWorld<Reward>(std::move(dynamics), std::move(robots), std::move(observation), std::move(reward));
 }
