@@ -544,20 +544,27 @@ class MapReconstruction {
   // the cells of claimed_ held by robots too (empty without give_way); with past_others,
   // only those (the other robots ignored).
   int plan_of(const WorldState& state, std::size_t robot, bool past_others = false) const {
-    gather_knowledge(state, robot, !past_others);
-    const MapData& map = *state.map;
-    for (const std::size_t cell : claimed_) robot_seen_[cell] = epoch_;
-    const ShapeSet& shapes = map.shapes();
     const auto useful = [&](std::size_t shape, Cell anchor) {
-      for (const Cell f : shapes.shape(shape).footprint) {
+      for (const Cell f : state.map->shapes().shape(shape).footprint) {
         const Cell c = anchor + f;
         if (bit(known_, c) && !bit(static_, c) && !bit(known_covered_, c)) return true;
       }
       return false;
     };
+    return search(state, robot, !past_others, useful);
+  }
+
+  // The search of the placement graph on what `robot` knows, the cells of claimed_ held by
+  // robots too (the other robots' own cells only if `robots`), to a placement that satisfies
+  // `goal`: first_action() in the KnownView of planning.
+  template <class Goal>
+  int search(const WorldState& state, std::size_t robot, bool robots, Goal&& goal) const {
+    gather_knowledge(state, robot, robots);
+    for (const std::size_t cell : claimed_) robot_seen_[cell] = epoch_;
+    const MapData& map = *state.map;
     const Pose& p = state.poses[robot];
-    return first_action(shapes, map.width(), map.height(), p.shape, p.anchor, may_reconfigure(robot),
-                        KnownView{this, &map, Purpose::plan}, useful, search_);
+    return first_action(map.shapes(), map.width(), map.height(), p.shape, p.anchor, may_reconfigure(robot),
+                        KnownView{this, &map, Purpose::plan}, goal, search_);
   }
 
   // With give_way: every robot's plan in index order, each after the claims of those before
@@ -611,12 +618,12 @@ class MapReconstruction {
     };
     for (std::int32_t v = search_.goal; v != search_.start; v = search_.parent[static_cast<std::size_t>(v)]) {
       const auto [shape, anchor] = placement(v);
-      for (const Cell f : map.shapes().shape(shape).footprint) wanted_[map.grid().index(anchor + f)] = want_epoch_;
-      const int action = search_.via[static_cast<std::size_t>(v)];
-      if (action < 4) continue;
       const auto [from_shape, from] = placement(search_.parent[static_cast<std::size_t>(v)]);
-      const std::size_t t = map.shapes().transitions_from(from_shape)[static_cast<std::size_t>(action - 4)];
-      for (const Cell w : map.shapes().transitions()[t].workspace) wanted_[map.grid().index(from + w)] = want_epoch_;
+      const int action = search_.via[static_cast<std::size_t>(v)];
+      const std::size_t t =
+          action < 4 ? 0 : map.shapes().transitions_from(from_shape)[static_cast<std::size_t>(action - 4)];
+      for_entered_cell(map, from, Step{action, shape, anchor, t},
+                       [&](std::size_t cell) { wanted_[cell] = want_epoch_; });
     }
     return true;
   }
@@ -637,11 +644,8 @@ class MapReconstruction {
     const MapData& map = *state.map;
     const Pose& p = state.poses[robot];
     if (!holds_wanted(map, p.shape, p.anchor)) return -1;
-    gather_knowledge(state, robot);
-    for (const std::size_t cell : claimed_) robot_seen_[cell] = epoch_;
-    return first_action(map.shapes(), map.width(), map.height(), p.shape, p.anchor, may_reconfigure(robot),
-                        KnownView{this, &map, Purpose::plan},
-                        [&](std::size_t shape, Cell anchor) { return !holds_wanted(map, shape, anchor); }, search_);
+    return search(state, robot, true,
+                  [&](std::size_t shape, Cell anchor) { return !holds_wanted(map, shape, anchor); });
   }
 
   // Adds to claimed_ the cells that robot `robot`'s planned action enters, right after
@@ -654,11 +658,16 @@ class MapReconstruction {
                  step)) {
       return;
     }
-    for (const Cell f : map.shapes().shape(step.shape).footprint) claimed_.push_back(map.grid().index(step.anchor + f));
+    for_entered_cell(map, p.anchor, step, [&](std::size_t cell) { claimed_.push_back(cell); });
+  }
+
+  // Calls f(cell index) for every cell a step from `from` enters: its new footprint and, for
+  // a reconfiguration, the workspace it sweeps.
+  template <class F>
+  static void for_entered_cell(const MapData& map, Cell from, const Step& step, F&& f) {
+    for (const Cell c : map.shapes().shape(step.shape).footprint) f(map.grid().index(step.anchor + c));
     if (!step.reconfigures()) return;
-    for (const Cell w : map.shapes().transitions()[step.transition].workspace) {
-      claimed_.push_back(map.grid().index(p.anchor + w));
-    }
+    for (const Cell w : map.shapes().transitions()[step.transition].workspace) f(map.grid().index(from + w));
   }
 
   [[nodiscard]] bool may_reconfigure(std::size_t robot) const noexcept {
