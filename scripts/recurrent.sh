@@ -11,6 +11,8 @@
 #   - paper-imitate-recurrent-replay: 48 rounds of 64 episodes, each fit's epochs passing
 #     over 8 rounds' worth of samples drawn from all rounds (`--imitate-replay 8`), so that a
 #     round costs the same however many came before;
+#   - paper-imitate-plans-replay: the same, the rounds labelled by the team's own next-step
+#     plans that give way (`--teacher plans`; the greedy planner where a robot has none);
 #   - best-recurrent and best: the best recipe (the next-step plan and shared shapes added),
 #     PPO, GRU against feed-forward (PPO_SEEDS).
 # RECIPES picks some (default: paper-recurrent paper paper-imitate-recurrent).
@@ -55,6 +57,9 @@ for size in "${sizes[@]}"; do
       paper-imitate-recurrent-replay)
         flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
           --set recurrent=64) ;;
+      paper-imitate-plans-replay)
+        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
+          --set recurrent=64 --teacher plans) ;;
       best-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes --set recurrent=64) ;;
       best) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes) ;;
       *) echo "recurrent: unknown recipe $recipe" >&2; exit 1 ;;

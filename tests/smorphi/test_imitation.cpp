@@ -1,8 +1,11 @@
-// DAgger from the greedy planner: what the recorder labels, that the result does not depend
-// on the threads, and that the student learns to cover.
+// DAgger from the greedy planner or the team's plans: what the recorder and the plans teacher
+// label, that the result does not depend on the threads, and that the student learns to cover.
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -95,6 +98,90 @@ TEST_CASE("Demonstrations with a student acting are the same on any number of th
   // Half the steps are the untrained student's: slower than the planner alone.
   const auto planner = sm::demonstrate(w, sm::GreedyOptions{}, nullptr, 1.0, 3, 5, one, spaces);
   CHECK(a.episodes.mean_steps > planner.episodes.mean_steps);
+}
+
+TEST_CASE("The plans teacher labels each robot's next-step plan, the greedy planner's action without one",
+          "[smorphi][imitation]") {
+  // The teacher's world observes as the paper says; its twin, the same world from the same
+  // seed, also observes each robot's plan that gives way (the world computes it), and both
+  // take the teacher's actions.
+  const auto map = std::make_shared<const sm::MapData>(
+      sm::load_map(std::filesystem::path(DECPOMDP_SOURCE_DIR) / "plugins/smorphi/maps/train/13_1.map"),
+      sm::ShapeSet::smorphi());
+  sm::WorldConfig config;
+  config.robots = 2;
+  config.mask = sm::MaskMode::knowledge;
+  config.max_steps = 300;
+  sm::World paper = sm::make_world(map, config);
+  config.next_step = config.share_shapes = config.give_way = true;
+  sm::World twin = sm::make_world(map, config);
+  const std::size_t width = paper.max_action_count();
+  std::vector<float> seen(2 * paper.observation_size()), seen_by_twin(2 * twin.observation_size()), rewards(2);
+  std::vector<std::uint8_t> mask(2 * width, 1);
+  std::vector<int> labels(2), greedy_labels(2);
+  paper.reset(7, seen);
+  twin.reset(7, seen_by_twin);
+  sm::PlanTeacher teacher(paper.observation_model().options(), sm::GreedyOptions{});
+  sm::GreedyController greedy;
+  teacher.reset(3);
+  greedy.reset(3);
+  // The twin's plan for a robot: the index of the one-hot at the end of its observation.
+  const auto twin_plan = [&](std::size_t r) -> std::optional<int> {
+    const auto plan = std::span<const float>(seen_by_twin).subspan(r * twin.observation_size(),
+                                                                   twin.observation_size()).last(width);
+    const auto one = std::ranges::find(plan, 1.0f);
+    if (one == plan.end()) return std::nullopt;
+    return static_cast<int>(one - plan.begin());
+  };
+  std::size_t plans = 0, fallbacks = 0;
+  for (bool done = false; !done;) {
+    paper.action_mask(mask);
+    const sm::Decision decision{paper.world(), paper.agents(), seen, paper.observation_size(), mask, width};
+    teacher.act(decision, labels);
+    greedy.act(decision, greedy_labels);
+    for (std::size_t r = 0; r < 2; ++r) {
+      if (const auto plan = twin_plan(r)) {
+        REQUIRE(labels[r] == *plan);
+        ++plans;
+      } else {
+        REQUIRE(labels[r] == greedy_labels[r]);
+        ++fallbacks;
+      }
+    }
+    done = paper.step(labels, seen, rewards).done();
+    twin.step(labels, seen_by_twin, rewards);
+    REQUIRE((twin.world().poses == paper.world().poses && twin.world().dynamic == paper.world().dynamic));
+  }
+  CHECK(paper.world().coverage() == 100.0);
+  // Both kinds of label: a plan while a known uncovered cell is in reach, the planner's
+  // exploration once the team has covered all it knows of.
+  CHECK(plans > 0);
+  CHECK(fallbacks > 0);
+  // A second episode starts from the team's new map, not the last one's.
+  paper.reset(8, seen);
+  twin.reset(8, seen_by_twin);
+  teacher.reset(4);
+  paper.action_mask(mask);
+  teacher.act({paper.world(), paper.agents(), seen, paper.observation_size(), mask, width}, labels);
+  for (std::size_t r = 0; r < 2; ++r) {
+    if (const auto plan = twin_plan(r)) CHECK(labels[r] == *plan);
+  }
+}
+
+TEST_CASE("Demonstrations by the plans teacher are the same on any number of threads", "[smorphi][imitation]") {
+  const auto w = worlds();
+  const ppo::Actors student = fresh_student(w.front());
+  const ppo::Spaces spaces = ppo::spaces_of(w.front());
+  decpomdp::ThreadPool one(1), two(2);
+  const auto plans = sm::TeacherKind::plans;
+  const auto a = sm::demonstrate(w, sm::GreedyOptions{}, &student, 0.5, 3, 5, one, spaces, plans);
+  CHECK(same(a.demonstrations, sm::demonstrate(w, sm::GreedyOptions{}, &student, 0.5, 3, 5, two, spaces, plans)
+                                   .demonstrations));
+  // Alone, the plans cover both maps, with other labels than the greedy planner's.
+  const auto alone = sm::demonstrate(w, sm::GreedyOptions{}, nullptr, 1.0, 2, 5, one, spaces, plans);
+  CHECK(alone.episodes.success_rate == 1.0);
+  CHECK_FALSE(same(alone.demonstrations, sm::demonstrate(w, sm::GreedyOptions{}, nullptr, 1.0, 2, 5, one, spaces)
+                                             .demonstrations));
 }
 
 TEST_CASE("DAgger teaches a student that covers far more than its untrained self", "[smorphi][imitation]") {

@@ -112,6 +112,12 @@ if(TARGET smorphi)
       COMMAND ${_smorphi} eval --generated ${_spec} --planner greedy --episodes 1 --seed 1
       EXPECT "^smorphi: error: --generated: expected SIZE:FIRST:COUNT \\(e.g. 13:1001:20\\), got '${_spec}'\n$")
   endforeach()
+  decpomdp_add_program_test(smorphi:train_teacher_needs_imitate EXPECT_FAILURE
+    COMMAND ${_smorphi} train --size 13 --generated --mask --teacher plans --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --teacher labels DAgger rounds: give --imitate ROUNDS\n$")
+  decpomdp_add_program_test(smorphi:train_bad_teacher EXPECT_FAILURE
+    COMMAND ${_smorphi} train --size 13 --generated --imitate 1 --teacher oracle --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --teacher: [^\n]*oracle")
   decpomdp_add_program_test(smorphi:train_bad_set EXPECT_FAILURE
     COMMAND ${_smorphi} train --size 13 --set rate=1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --set rate=1: unknown field 'rate'\n$")

@@ -158,7 +158,8 @@ struct TrainOptions : WorldFlags {
   std::uint64_t eval_interval = 10;
   std::uint64_t eval_episodes = 2;
   std::uint64_t checkpoint_interval = 10;  ///< iterations between checkpoints (0: at the end only)
-  std::size_t imitate = 0;            ///< DAgger rounds from the greedy planner before PPO (0: none)
+  std::size_t imitate = 0;            ///< DAgger rounds from the teacher before PPO (0: none)
+  std::string teacher = "greedy";     ///< who labels the DAgger rounds: greedy (the planner) or plans (the team's)
   std::size_t imitate_episodes = 32;  ///< episodes per DAgger round
   std::size_t imitate_epochs = 10;    ///< behaviour-cloning epochs after each round
   std::size_t imitate_replay = 0;     ///< rounds' worth of samples per epoch (0: all rounds' samples)
@@ -170,8 +171,8 @@ struct TrainOptions : WorldFlags {
   bool quiet = false;
 };
 
-/// Registers --imitate, --imitate-episodes, --imitate-epochs and --imitate-replay (DAgger from the greedy
-/// planner before PPO), shared by `train` and `compare`.
+/// Registers --imitate, --imitate-episodes, --imitate-epochs, --imitate-replay and --teacher (DAgger
+/// before PPO), shared by `train` and `compare`.
 void add_imitation_flags(CLI::App& command, TrainOptions& options);
 
 /// Registers --checkpoint-interval, shared by `train` and `compare`.

@@ -119,7 +119,7 @@ nlohmann::json world_section(const TrainOptions& o) {
   s["preset"] = o.preset;
   s["steps"] = o.steps;
   if (o.imitate > 0) {
-    s["imitation"] = {{"teacher", "greedy"},
+    s["imitation"] = {{"teacher", o.teacher},
                       {"rounds", o.imitate},
                       {"episodes", o.imitate_episodes},
                       {"epochs", o.imitate_epochs}};
@@ -131,11 +131,11 @@ nlohmann::json world_section(const TrainOptions& o) {
   return s;
 }
 
-// DAgger from the greedy planner on the training worlds, then PPO starts from the student;
+// DAgger from the teacher (--teacher) on the training worlds, then PPO starts from the student;
 // imitation.csv gets a row per round.
 // Spread, every process computes the same rounds (the fit is not split) and rank 0 writes.
 template <class Trainer>
-void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds, Trainer& trainer, bool writer) {
+void imitate(const TrainOptions& o, const std::vector<sm::World>& worlds, Trainer& trainer, bool writer) {
   decpomdp::ppo::Actors student = trainer.learner().actors();
   if (!o.mix.empty() && !student.serves_any_team()) {
     throw UsageError("--mix: one policy for every team shares one network without agent ids (leave "
@@ -146,6 +146,7 @@ void imitate_greedy(const TrainOptions& o, const std::vector<sm::World>& worlds,
   dagger.episodes = o.imitate_episodes;
   dagger.fit.epochs = o.imitate_epochs;
   dagger.replay = o.imitate_replay;
+  dagger.teacher_kind = o.teacher == "plans" ? sm::TeacherKind::plans : sm::TeacherKind::greedy;
   dagger.fit.sequence_length = trainer.config().recurrent_chunk;  // a recurrent student learns from sequences as PPO does
   decpomdp::ThreadPool pool(o.threads);
   trainer.prepare_output();
@@ -277,6 +278,7 @@ nlohmann::json run_description(const TrainOptions& o) {
 TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& group) {
   const bool writer = group.rank() == 0;
   if (o.out.empty()) throw UsageError("--out is required");
+  if (o.teacher != "greedy" && o.imitate == 0) throw UsageError("--teacher labels DAgger rounds: give --imitate ROUNDS");
   if (!o.mix.empty()) check_mix(o);
   std::vector<sm::World> evaluation_worlds;
   for (const fs::path& p : validation_maps(o)) {
@@ -345,7 +347,7 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
     } else if (o.imitate > 0 || !o.start_from.empty()) {
       if constexpr (decpomdp::StartsFromActors<A>) {
         if (o.imitate > 0) {
-          imitate_greedy(o, o.mix.empty() ? worlds : mix_worlds(o), trainer, writer);
+          imitate(o, o.mix.empty() ? worlds : mix_worlds(o), trainer, writer);
         } else {
           try {
             trainer.start_from(starting_actors(o));
@@ -462,9 +464,14 @@ void add_checkpoint_flag(CLI::App& c, TrainOptions& o) {
 
 void add_imitation_flags(CLI::App& c, TrainOptions& o) {
   c.add_option("--imitate", o.imitate,
-               "DAgger rounds from the greedy planner (which sees the whole world) before PPO; 0: none")
+               "DAgger rounds from the teacher (--teacher) before PPO; 0: none")
       ->capture_default_str()
       ->check(whole_number(false));
+  c.add_option("--teacher", o.teacher,
+               "Who labels the DAgger rounds: greedy (the greedy planner, which sees the whole world) or plans (each "
+               "robot's next-step plan that gives way, on what the team knows; the greedy planner where it has none)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"greedy", "plans"}));
   c.add_option("--imitate-episodes", o.imitate_episodes, "Episodes per DAgger round")
       ->capture_default_str()
       ->check(whole_number(true));

@@ -8,26 +8,94 @@
 /// mask and the teacher's action for it; the student is then fitted (train::Imitation) to
 /// all rounds' records so far. Round 0 is behaviour cloning of the teacher's own episodes;
 /// the later rounds label the states the student itself reaches (Ross et al., 2011).
+///
+/// The teacher is the greedy planner or, with TeacherKind::plans, the team's own next-step
+/// plans (what the team knows; the greedy planner only where a robot has none).
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "decpomdp/ppo/actors.hpp"
 #include "decpomdp/random.hpp"
 #include "decpomdp/smorphi/evaluate.hpp"
+#include "decpomdp/smorphi/observation.hpp"
 #include "decpomdp/smorphi/planners.hpp"
 #include "decpomdp/thread_pool.hpp"
 #include "decpomdp/train/imitation.hpp"
 
 namespace decpomdp::smorphi {
+
+/// @brief Who labels the demonstrations.
+enum class TeacherKind : std::uint8_t {
+  greedy,  ///< the greedy planner: the whole world known, paths planned for the team
+  plans,   ///< PlanTeacher: the team's next-step plans, the greedy planner where a robot has none
+};
+
+/// @brief A teacher that knows what the team knows: each robot's next-step plan that gives
+/// way (MapReconstruction::planned_action() on the team's reconstructed map and the shared
+/// positions and shapes), and the greedy planner's action only for a robot without a plan
+/// (no known uncovered cell reachable, where the whole map says where to explore). Its
+/// choice is a function of shared knowledge and so easier for a student to read from its
+/// own observation history than the planner's team-wide paths on the true map.
+///
+/// It keeps its own copy of the team's map: reset() on the first step of an episode, update()
+/// on every later one, as the world does for the observation it offers.
+class PlanTeacher final : public Controller {
+ public:
+  /// @brief A teacher for worlds observed with @p observed.
+  /// @param observed The world's observation settings (window, fixed shapes); the plans
+  /// give way and see the others' shapes whatever they say.
+  /// @param fallback The greedy planner's settings.
+  PlanTeacher(ObservationOptions observed, const GreedyOptions& fallback)
+      : options_(std::move(observed)), greedy_(fallback) {
+    options_.next_step = options_.share_shapes = options_.give_way = true;
+    options_.make_way = false;
+    options_.knowledge_mask = false;
+  }
+
+  /// @brief The name.
+  /// @return "plans".
+  [[nodiscard]] std::string name() const override { return "plans"; }
+  /// @brief Starts an episode.
+  /// @param seed The episode's controller seed (for the greedy planner).
+  void reset(std::uint64_t seed) override {
+    greedy_.reset(seed);
+    started_ = false;
+  }
+  /// @brief Each robot's planned action, or the greedy planner's.
+  /// @param decision The step's inputs.
+  /// @param actions Receives the actions.
+  void act(const Decision& decision, std::span<int> actions) override {
+    greedy_.act(decision, actions);  // every step, so that its memory of the episode stays whole
+    const WorldState& s = decision.world;
+    if (!team_) team_ = std::make_unique<MapReconstruction>(*s.map, options_);
+    if (started_) {
+      team_->update(s);
+    } else {
+      team_->reset(s);
+      started_ = true;
+    }
+    for (std::size_t r = 0; r < actions.size(); ++r) {
+      if (const auto planned = team_->planned_action(s, r)) actions[r] = *planned;
+    }
+  }
+
+ private:
+  ObservationOptions options_;
+  GreedyController greedy_;
+  std::unique_ptr<MapReconstruction> team_;  // the team's map, built on the first step
+  bool started_ = false;
+};
 
 /// @brief A Controller that lets the teacher or the student act and records the teacher's
 /// action for every robot.
@@ -97,7 +165,7 @@ struct DemonstrationRound {
   std::size_t unlearnable = 0;           ///< teacher actions the robots' masks forbade
 };
 
-/// @brief Plays @p episodes episodes with a DemonstrationRecorder over the greedy planner,
+/// @brief Plays @p episodes episodes with a DemonstrationRecorder over the teacher,
 /// on copies of @p worlds (episode e on world `e % worlds.size()`, seeds
 /// episode_seed(seed, e) and controller_seed(seed, e)), spread over the pool's threads;
 /// the result does not depend on their number.
@@ -105,19 +173,21 @@ struct DemonstrationRound {
 /// @param worlds The worlds (a generating world draws a map per episode). They may differ in
 /// map size and, for a student that serves any team (ppo::Actors::serves_any_team()) on a
 /// team-invariant observation, in team size, up to the student's agent count.
-/// @param teacher The planner's settings.
+/// @param teacher The greedy planner's settings.
 /// @param student The student, or null for the teacher alone.
 /// @param teacher_share Chance per step that the teacher's joint action is taken.
 /// @param episodes How many episodes.
 /// @param seed The round's seed.
 /// @param pool The threads.
 /// @param spaces The student's spaces (the samples' layout).
+/// @param kind Who labels: the greedy planner, or the team's plans (PlanTeacher).
 /// @return The samples and the episodes.
 /// @throws std::invalid_argument for a world whose team the student cannot act for.
 template <class Reward>
 DemonstrationRound demonstrate(const std::vector<BasicWorld<Reward>>& worlds, const GreedyOptions& teacher,
                                const ppo::Actors* student, double teacher_share, std::size_t episodes,
-                               std::uint64_t seed, ThreadPool& pool, const ppo::Spaces& spaces) {
+                               std::uint64_t seed, ThreadPool& pool, const ppo::Spaces& spaces,
+                               TeacherKind kind = TeacherKind::greedy) {
   std::vector<train::Demonstrations> samples(episodes, train::Demonstrations(spaces));
   std::vector<EpisodeResult> results(episodes);
   std::vector<std::size_t> unlearnable(episodes, 0);
@@ -131,11 +201,16 @@ DemonstrationRound demonstrate(const std::vector<BasicWorld<Reward>>& worlds, co
   }
   pool.parallel_for(episodes, [&](std::size_t e) {
     BasicWorld<Reward> world = worlds[e % worlds.size()];
-    GreedyController planner(teacher);
+    std::unique_ptr<Controller> labeller;
+    if (kind == TeacherKind::plans) {
+      labeller = std::make_unique<PlanTeacher>(world.observation_model().options(), teacher);
+    } else {
+      labeller = std::make_unique<GreedyController>(teacher);
+    }
     // A smaller team's robots are the student's first agents, acting through the same network.
     std::optional<ppo::Actors> team;
     if (student != nullptr && world.num_agents() != spaces.agents) team = student->for_team(world.num_agents());
-    DemonstrationRecorder recorder(planner, team ? &*team : student, teacher_share, samples[e]);
+    DemonstrationRecorder recorder(*labeller, team ? &*team : student, teacher_share, samples[e]);
     results[e] = run_episode(world, recorder, episode_seed(seed, e), controller_seed(seed, e));
     unlearnable[e] = recorder.unlearnable();
   });
@@ -157,7 +232,8 @@ struct DaggerOptions {
   /// however many came before; 0: every sample, each epoch (the cost then grows with the
   /// rounds, the whole run with their square). Overrides fit.epoch_samples.
   std::size_t replay = 0;
-  GreedyOptions teacher;                 ///< the planner's settings
+  GreedyOptions teacher;                 ///< the greedy planner's settings
+  TeacherKind teacher_kind = TeacherKind::greedy;  ///< who labels
 };
 
 /// @brief One round's report.
@@ -171,7 +247,7 @@ struct DaggerReport {
   train::ImitationReport fit;     ///< the fit after the round
 };
 
-/// @brief Trains @p student by DAgger from the greedy planner.
+/// @brief Trains @p student by DAgger from the teacher of @p options.
 /// @tparam Reward The worlds' reward spec.
 /// @param worlds The worlds the episodes are played in.
 /// @param student The actors (updated).
@@ -192,7 +268,7 @@ void dagger(const std::vector<BasicWorld<Reward>>& worlds, ppo::Actors& student,
     report.teacher_share = std::ldexp(1.0, -static_cast<int>(k));
     DemonstrationRound round = demonstrate(worlds, options.teacher, k == 0 ? nullptr : &student,
                                            report.teacher_share, options.episodes, root.child(k + 1).seed(), pool,
-                                           student.spaces());
+                                           student.spaces(), options.teacher_kind);
     all.append(round.demonstrations);
     report.samples = all.labelled();
     report.unlearnable = round.unlearnable;

@@ -128,6 +128,9 @@ class MapReconstruction {
     prepare(map);
   }
 
+  /// @brief The settings.
+  /// @return The options it was built with.
+  [[nodiscard]] const ObservationOptions& options() const noexcept { return options_; }
   /// @brief The window side.
   /// @return w.
   [[nodiscard]] int window() const noexcept { return options_.window; }
