@@ -23,17 +23,12 @@ seeds=${SEEDS:-2}
 threads=${THREADS:-2}
 read -ra recipes <<< "${RECIPES:-best paper paper-imitate}"
 smorphi=build/release/plugins/smorphi/smorphi
+source scripts/lib/sizes.sh
 
 study() {  # recipe size, then the recipe's flags (a --steps among them replaces the size's PPO budget)
   local name=$1$2 size=$2 agents steps
   shift 2
-  case $size in
-    13) agents=2 steps=3000000 ;;
-    16) agents=3 steps=2000000 ;;
-    18) agents=4 steps=1500000 ;;
-    20) agents=5 steps=1000000 ;;
-    *) echo "generalisation: no recipe for size $size" >&2; exit 1 ;;
-  esac
+  size_setting "$size"
   if [[ " $* " == *" --steps "* ]]; then steps=; fi
   for maps in test validation generated:1001:20; do
     "$smorphi" compare --size "$size" --agents "$agents" --algos mappo --seeds "$seeds" ${steps:+--steps "$steps"} --generated \

@@ -32,20 +32,24 @@ rate=${RATE:-0.0001}
 threads=${THREADS:-2}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 
+source scripts/lib/sizes.sh
 agents_of() {
-  case $1 in
-    13) echo 2 ;; 16) echo 3 ;; 18) echo 4 ;; 20) echo 5 ;;
-    *) echo "paper_ppo: no team for size $1" >&2; exit 1 ;;
-  esac
+  local agents steps
+  size_setting "$1"
+  echo "$agents"
 }
 start_of() { echo "plugins/smorphi/policies/$1x$1-$(agents_of "$1")-paper.ckpt"; }
+# The start's network, which PPO must train as it is: the shipped 13x13 student is wider.
+network_of() {
+  if [[ $1 == 13 ]]; then echo "--set recurrent=128 --set hidden_sizes=128,128"; else echo "--set recurrent=64"; fi
+}
 
 train() {
   local size=$1 seed=$2 out=$runs/$1/seed-$2
   [[ -f $out/policy.ckpt ]] && return 0
   mkdir -p "$runs/$size"
   "$smorphi" train --size "$size" --agents "$(agents_of "$size")" --generated --mask --algo mappo \
-    --start-from "$(start_of "$size")" --set recurrent=64 --set actor_warmup=8 --set actor_learning_rate="$rate" \
+    --start-from "$(start_of "$size")" $(network_of "$size") --set actor_warmup=8 --set actor_learning_rate="$rate" \
     --steps "$steps" --seed "$seed" --threads 1 --quiet --out "$out" --overwrite > "$out.log" 2>&1
 }
 

@@ -13,6 +13,11 @@
 #     round costs the same however many came before;
 #   - paper-imitate-plans-replay: the same, the rounds labelled by the team's own next-step
 #     plans that give way (`--teacher plans`; the greedy planner where a robot has none);
+#   - paper-imitate-plans-large: the same with a larger student (a GRU of 128 and 128-128
+#     layers instead of 64 and 64-64);
+#   - paper-imitate-plans-reconfigure: paper-imitate-plans-replay with the reconfiguration
+#     labels weighing 4 in each fit (`--imitate-reconfigure-weight 4`);
+#   - paper-imitate-plans-large-reconfigure: both, the larger student and the weight;
 #   - best-recurrent and best: the best recipe (the next-step plan and shared shapes added),
 #     PPO, GRU against feed-forward (PPO_SEEDS).
 # RECIPES picks some (default: paper-recurrent paper paper-imitate-recurrent).
@@ -36,16 +41,11 @@ imitate_seeds=${IMITATE_SEEDS:-5}
 read -r -a recipes <<< "${RECIPES:-paper-recurrent paper paper-imitate-recurrent}"
 threads=${THREADS:-2}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
+source scripts/lib/sizes.sh
 
 mkdir -p "$runs"
 for size in "${sizes[@]}"; do
-  case $size in
-    13) agents=2 steps=3000000 ;;
-    16) agents=3 steps=2000000 ;;
-    18) agents=4 steps=1500000 ;;
-    20) agents=5 steps=1000000 ;;
-    *) echo "recurrent: no recipe for size $size" >&2; exit 1 ;;
-  esac
+  size_setting "$size"
   for recipe in "${recipes[@]}"; do
     case $recipe in
       paper-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --set recurrent=64) ;;
@@ -60,6 +60,15 @@ for size in "${sizes[@]}"; do
       paper-imitate-plans-replay)
         flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
           --set recurrent=64 --teacher plans) ;;
+      paper-imitate-plans-large)
+        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
+          --set recurrent=128 --set hidden_sizes=128,128 --teacher plans) ;;
+      paper-imitate-plans-reconfigure)
+        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
+          --set recurrent=64 --teacher plans --imitate-reconfigure-weight 4) ;;
+      paper-imitate-plans-large-reconfigure)
+        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
+          --set recurrent=128 --set hidden_sizes=128,128 --teacher plans --imitate-reconfigure-weight 4) ;;
       best-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes --set recurrent=64) ;;
       best) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes) ;;
       *) echo "recurrent: unknown recipe $recipe" >&2; exit 1 ;;

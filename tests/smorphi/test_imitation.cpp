@@ -228,6 +228,37 @@ TEST_CASE("DAgger with replay fits each round on as many samples as the newest r
   }
 }
 
+TEST_CASE("A reconfiguration weight teaches the teacher's reconfigurations better", "[smorphi][imitation]") {
+  const auto w = worlds();
+  decpomdp::ThreadPool pool(2);
+  const decpomdp::train::Demonstrations shown =
+      sm::demonstrate(w, {}, nullptr, 1.0, 8, 21, pool, ppo::spaces_of(w.front())).demonstrations;
+  // Share of the teacher's reconfigurations (actions 4 and up) that the student's most
+  // likely action repeats, after two rounds of DAgger with the given weight.
+  auto reconfigurations_learnt = [&](double weight) {
+    ppo::Actors student = fresh_student(w.front());
+    sm::DaggerOptions options;
+    options.rounds = 2;
+    options.episodes = 8;
+    options.reconfigure_weight = weight;
+    sm::dagger(w, student, options, 3, pool);
+    ppo::ActWorkspace ws;
+    decpomdp::Rng unused{0};
+    std::size_t reconfigurations = 0, repeated = 0;
+    for (std::size_t i = 0; i < shown.size(); ++i) {
+      if (shown.action(i) < 4) continue;
+      ++reconfigurations;
+      repeated += student.act_agent(shown.agent(i), shown.observation(i), shown.mask(i), unused, true, ws) ==
+                  shown.action(i);
+    }
+    REQUIRE(reconfigurations > 10);
+    return static_cast<double>(repeated) / static_cast<double>(reconfigurations);
+  };
+  const double plain = reconfigurations_learnt(1.0), weighted = reconfigurations_learnt(8.0);
+  INFO("reconfigurations repeated: weight 1 " << plain << ", weight 8 " << weighted);
+  CHECK(weighted > plain + 0.1);
+}
+
 TEST_CASE("One student learns from teams of several sizes and acts for any of them", "[smorphi][imitation]") {
   // Worlds of 2 and 3 robots on 13x13 and 16x16 maps, the team-invariant observation.
   const auto maps = std::filesystem::path(DECPOMDP_SOURCE_DIR) / "plugins/smorphi/maps";

@@ -115,6 +115,10 @@ if(TARGET smorphi)
   decpomdp_add_program_test(smorphi:train_teacher_needs_imitate EXPECT_FAILURE
     COMMAND ${_smorphi} train --size 13 --generated --mask --teacher plans --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --teacher labels DAgger rounds: give --imitate ROUNDS\n$")
+  decpomdp_add_program_test(smorphi:train_reconfigure_weight_needs_imitate EXPECT_FAILURE
+    COMMAND ${_smorphi} train --size 13 --generated --mask --imitate-reconfigure-weight 4
+      --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --imitate-reconfigure-weight weighs DAgger rounds: give --imitate ROUNDS\n$")
   decpomdp_add_program_test(smorphi:train_bad_teacher EXPECT_FAILURE
     COMMAND ${_smorphi} train --size 13 --generated --imitate 1 --teacher oracle --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --teacher: [^\n]*oracle")

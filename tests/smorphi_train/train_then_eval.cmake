@@ -178,19 +178,22 @@ if(NOT _rounds EQUAL 2 OR NOT EXISTS ${_imitated}/policy-best.ckpt)
   message(FATAL_ERROR "config.json records ${_rounds} imitation rounds, or policy-best.ckpt is missing")
 endif()
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_imitated}/policy.ckpt)
-# The same rounds labelled by the team's own plans: config.json names the teacher, and the
-# teacher's own round 0 plays other episodes than the greedy planner's.
+# The same rounds labelled by the team's own plans, the reconfigurations weighing 4:
+# config.json names the teacher and the weight, and the teacher's own round 0 plays other
+# episodes than the greedy planner's.
 set(_planned ${WORK}/imitated_by_plans)
 run(train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 60 --eval-interval 1 --eval-episodes 1 --generated
   --mask --set hidden_sizes=16 --quiet --imitate 2 --imitate-episodes 2 --imitate-epochs 2 --steps 0
-  --teacher plans --out ${_planned})
+  --teacher plans --imitate-reconfigure-weight 4 --out ${_planned})
 file(READ ${_planned}/config.json _config)
 string(JSON _teacher GET "${_config}" smorphi imitation teacher)
+string(JSON _weight GET "${_config}" smorphi imitation reconfigure_weight)
 file(STRINGS ${_planned}/imitation.csv _planned_rows)
 list(GET _planned_rows 1 _planned_round0)
 list(GET _rows 1 _round0)
-if(NOT _teacher STREQUAL "plans" OR _planned_round0 STREQUAL _round0)
-  message(FATAL_ERROR "teacher ${_teacher}; round 0 by the plans ${_planned_round0}, by the planner ${_round0}")
+if(NOT _teacher STREQUAL "plans" OR NOT _weight EQUAL 4 OR _planned_round0 STREQUAL _round0)
+  message(FATAL_ERROR "teacher ${_teacher}, reconfiguration weight ${_weight}; round 0 by the plans "
+                      "${_planned_round0}, by the planner ${_round0}")
 endif()
 # Value decomposition: QMIX trains (its columns in progress.csv, gradient steps taken once
 # the buffer holds a batch), resumes, and its greedy-only policy evaluates with no flag;

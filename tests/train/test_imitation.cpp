@@ -223,3 +223,51 @@ TEST_CASE("A recurrent student learns from whole episodes what a feed-forward on
   CHECK(report.last_epoch < quarter + 60);  // the last episode drawn holds fewer than 60 labels
   CHECK(report.accuracy > 0.97);
 }
+
+TEST_CASE("Label weights make a teacher action's samples count more", "[train][imitation]") {
+  // One observation, labelled 0 or 1 at random: the fitted policy's chance of action 1 is
+  // its labels' weighted share, about 3/4 when they weigh 3 and 1/2 unweighted, for a
+  // feed-forward and a recurrent student alike.
+  const ppo::Spaces one{.agents = 1, .observation_size = 2, .state_size = 1, .action_width = 3, .action_counts = {3}};
+  decpomdp::Rng rng{41};
+  train::Demonstrations data(one);
+  const std::vector<float> obs(2, 0.0f);
+  double ones = 0;
+  for (std::size_t e = 0; e < 2000; ++e) {
+    data.start_episode();  // episodes of one step: a recurrent student cannot learn the labels' order either
+    const int label = rng.uniform01() < 0.5 ? 0 : 1;
+    ones += label;
+    data.add(0, obs, {}, label);
+  }
+  const double zeros = 2000 - ones;
+  auto chance_of_one = [&](std::size_t recurrent, const std::vector<double>& weights) {
+    decpomdp::Rng init{42};
+    ppo::Actors actors(one, true, false, {.hidden = {16}, .output_gain = 0.01, .recurrent = recurrent}, init);
+    train::Imitation imitation(actors);
+    decpomdp::Rng order{43};
+    imitation.fit(actors, data,
+                  {.epochs = 40, .minibatch_size = 256, .learning_rate = 3e-3, .label_weights = weights}, order);
+    ppo::ActWorkspace ws;
+    decpomdp::Rng draws{44};
+    int drawn = 0;
+    for (int k = 0; k < 4000; ++k) {
+      ppo::Actors::begin_episode(ws);
+      drawn += actors.act_agent(0, obs, {}, draws, /*greedy=*/false, ws) == 1;
+    }
+    return drawn / 4000.0;
+  };
+  for (const std::size_t recurrent : {std::size_t{0}, std::size_t{8}}) {
+    INFO("recurrent " << recurrent);
+    CHECK(chance_of_one(recurrent, {}) == Approx(ones / 2000).margin(0.04));
+    CHECK(chance_of_one(recurrent, {1, 3, 1}) == Approx(3 * ones / (3 * ones + zeros)).margin(0.04));
+    CHECK(chance_of_one(recurrent, {0, 1, 1}) > 0.95);  // the samples of action 0 teach nothing
+  }
+  ppo::Actors actors = fresh_actors(1);
+  train::Imitation imitation(actors);
+  decpomdp::Rng order{1};
+  const train::Demonstrations four = demonstrations(100, rng);
+  CHECK_THROWS_WITH(imitation.fit(actors, four, {.label_weights = {1, 1, 1}}, order),
+                    Catch::Contains("3 weights for 4 actions"));
+  CHECK_THROWS_WITH(imitation.fit(actors, four, {.label_weights = {1, -1, 1, 1}}, order),
+                    Catch::Contains("label_weights[1]"));
+}

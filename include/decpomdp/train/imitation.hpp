@@ -173,6 +173,10 @@ struct ImitationConfig {
   /// episodes for recurrent actors); 0 or more than there are: all of them. Bounds the cost
   /// of a fit however many demonstrations have been gathered (DAgger's later rounds).
   std::size_t epoch_samples = 0;
+  /// Weight of a sample's cross-entropy by its teacher action (index = action): a rare
+  /// action that matters, such as a reconfiguration, can count more. Empty: every action 1;
+  /// else one weight per action, none negative.
+  std::vector<double> label_weights{};
 };
 
 /// @brief What one fit() did.
@@ -195,7 +199,8 @@ class Imitation {
   }
 
   /// @brief Minimises the mean cross-entropy `-log pi(teacher action | observation)` of the
-  /// masked policy over the labelled demonstrations: `config.epochs` passes in a fresh random
+  /// masked policy over the labelled demonstrations, each weighted by its teacher action's
+  /// `config.label_weights` (if any): `config.epochs` passes in a fresh random
   /// order, each group's samples in minibatches (with `config.epoch_samples`, each pass over
   /// that share of every group's samples, a fresh random draw). Deterministic for a given
   /// @p rng state.
@@ -213,9 +218,9 @@ class Imitation {
   /// @param config The settings.
   /// @param rng Shuffles the samples.
   /// @return The last epoch's loss and accuracy.
-  /// @throws std::invalid_argument if the spaces differ, a setting is zero, the actors
-  /// are not the ones this object was made for or they are recurrent (the demonstrations
-  /// are single steps, not sequences).
+  /// @throws std::invalid_argument if the spaces differ, a setting is zero, the label
+  /// weights are not one per action or one is negative, or the actors are not the ones this
+  /// object was made for.
   ImitationReport fit(ppo::Actors& actors, const Demonstrations& demos, const ImitationConfig& config, Rng& rng) {
     if (!(demos.spaces() == actors.spaces())) {
       throw std::invalid_argument("Imitation::fit: the demonstrations have spaces " + to_json(demos.spaces()).dump() +
@@ -225,6 +230,7 @@ class Imitation {
       throw std::invalid_argument("Imitation::fit: epochs, minibatch_size and learning_rate must be positive");
     }
     if (adam_.size() != actors.groups()) throw std::invalid_argument("Imitation::fit: actors of another shape");
+    check_label_weights(config.label_weights, actors.spaces().action_width);
     if (actors.recurrent() > 0) {
       if (config.sequence_length == 0 || config.sequence_length > config.minibatch_size) {
         throw std::invalid_argument("Imitation::fit: sequence_length must be positive and at most minibatch_size");
@@ -264,7 +270,8 @@ class Imitation {
           const float weight = -1.0f / static_cast<float>(m);
           for (std::size_t j = 0; j < m; ++j) {
             const auto col = static_cast<Eigen::Index>(j);
-            learn_label(demos, order[start + j], logits.col(col), dlogits.col(col), weight, last, report);
+            learn_label(demos, order[start + j], logits.col(col), dlogits.col(col), weight, config.label_weights, last,
+                        report);
           }
           learning_step(g, inputs_.leftCols(static_cast<Eigen::Index>(m)), net, adam, config, grad, report);
         }
@@ -274,11 +281,26 @@ class Imitation {
   }
 
  private:
-  // Sample i's cross-entropy gradient (times weight) into dlogits; the last epoch also
-  // counts its loss and whether the greedy action is the teacher's.
+  // Refuses label weights that are not one per action or not all at least 0.
+  static void check_label_weights(const std::vector<double>& weights, std::size_t actions) {
+    if (weights.empty()) return;
+    if (weights.size() != actions) {
+      throw std::invalid_argument("Imitation::fit: label_weights holds " + std::to_string(weights.size()) +
+                                  " weights for " + std::to_string(actions) + " actions");
+    }
+    for (std::size_t a = 0; a < actions; ++a) {
+      if (!(weights[a] >= 0)) {
+        throw std::invalid_argument("Imitation::fit: label_weights[" + std::to_string(a) + "] is negative or NaN");
+      }
+    }
+  }
+
+  // Sample i's cross-entropy gradient (times weight and its label's weight) into dlogits;
+  // the last epoch also counts its (unweighted) loss and whether the greedy action is the
+  // teacher's.
   template <class Logits, class Gradient>
   void learn_label(const Demonstrations& demos, std::size_t i, const Logits& logits, Gradient dlogits, float weight,
-                   bool last, ImitationReport& report) {
+                   const std::vector<double>& label_weights, bool last, ImitationReport& report) {
     const std::size_t width = demos.spaces().action_width;
     const std::span<const float> z(logits.data(), width);
     nn::masked_log_softmax<float>(z, demos.mask(i), log_probs_);
@@ -288,6 +310,7 @@ class Imitation {
       report.loss -= log_probs_[static_cast<std::size_t>(action)];
       report.accuracy += nn::greedy<float>(z, demos.mask(i)) == action ? 1.0 : 0.0;
     }
+    if (!label_weights.empty()) weight *= static_cast<float>(label_weights[static_cast<std::size_t>(action)]);
     nn::log_prob_entropy_gradient<float>(log_probs_, demos.mask(i), action, weight, 0.0f,
                                          std::span<float>(dlogits.data(), width));
   }
@@ -442,7 +465,7 @@ class Imitation {
               const int action = demos.action(i);
               if (action < 0) continue;
               const auto col = static_cast<Eigen::Index>(t * B + s);
-              learn_label(demos, i, logits.col(col), dlogits.col(col), weight, last, report);
+              learn_label(demos, i, logits.col(col), dlogits.col(col), weight, config.label_weights, last, report);
             }
           }
           learning_step(g, inputs_.leftCols(n), net, adam, config, grad, report);

@@ -163,6 +163,7 @@ struct TrainOptions : WorldFlags {
   std::size_t imitate_episodes = 32;  ///< episodes per DAgger round
   std::size_t imitate_epochs = 10;    ///< behaviour-cloning epochs after each round
   std::size_t imitate_replay = 0;     ///< rounds' worth of samples per epoch (0: all rounds' samples)
+  double imitate_reconfigure_weight = 1.0;  ///< weight of the reconfiguration labels in each fit
   std::string mix;                    ///< `--mix SIZE:ROBOTS,...`: one policy trained over generated maps of several settings
   std::string start_from;             ///< `--start-from POLICY`: PPO starts from this policy file's actors
   std::string out;
@@ -171,8 +172,8 @@ struct TrainOptions : WorldFlags {
   bool quiet = false;
 };
 
-/// Registers --imitate, --imitate-episodes, --imitate-epochs, --imitate-replay and --teacher (DAgger
-/// before PPO), shared by `train` and `compare`.
+/// Registers --imitate, --imitate-episodes, --imitate-epochs, --imitate-replay,
+/// --imitate-reconfigure-weight and --teacher (DAgger before PPO), shared by `train` and `compare`.
 void add_imitation_flags(CLI::App& command, TrainOptions& options);
 
 /// Registers --checkpoint-interval, shared by `train` and `compare`.

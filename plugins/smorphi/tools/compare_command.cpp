@@ -529,8 +529,9 @@ void add_compare_command(CLI::App& app) {
                     "Instead of training: a row of trained policies, NAME=FILE,FILE,... (repeatable; every row with "
                     "as many files, its runs), each file in the world it records");
   for (const char* training : {"--algos", "--seeds", "--steps", "--preset", "--set", "--imitate", "--imitate-episodes",
-                               "--imitate-epochs", "--imitate-replay", "--teacher", "--checkpoint-interval",
-                               "--eval-interval", "--policy", "--generated", "--runs", "--overwrite"}) {
+                               "--imitate-epochs", "--imitate-replay", "--imitate-reconfigure-weight", "--teacher",
+                               "--checkpoint-interval", "--eval-interval", "--policy", "--generated", "--runs",
+                               "--overwrite"}) {
     policies_option->excludes(c->get_option(training));
   }
   c->callback([o, c, algos, baselines, policies] {

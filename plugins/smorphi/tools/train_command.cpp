@@ -1,7 +1,8 @@
 // smorphi train [--map FILE | --size 13|16|18|20 [--generated]] [--agents N] [--algo mappo|ippo|vdn|qmix]
 //               [--preset NAME] [--set FIELD=VALUE]... [--steps N] [--threads T] [--seed S]
 //               [world flags] [--imitate ROUNDS [--imitate-episodes E] [--imitate-epochs K] [--imitate-replay R]
-//               | --start-from POLICY] [--mix SIZE:ROBOTS,...] [--time-limit S] --out DIR [--resume DIR | --overwrite]
+//               [--imitate-reconfigure-weight W] | --start-from POLICY] [--mix SIZE:ROBOTS,...] [--time-limit S]
+//               --out DIR [--resume DIR | --overwrite]
 //
 // Trains on the training maps of a size (one world per map, repeated over the workers;
 // random starts and dynamic obstacles as the spec says) or, with --generated, on a fresh
@@ -124,6 +125,7 @@ nlohmann::json world_section(const TrainOptions& o) {
                       {"episodes", o.imitate_episodes},
                       {"epochs", o.imitate_epochs}};
     if (o.imitate_replay > 0) s["imitation"]["replay"] = o.imitate_replay;  // absent: older runs resume as before
+    if (o.imitate_reconfigure_weight != 1.0) s["imitation"]["reconfigure_weight"] = o.imitate_reconfigure_weight;
   }
   if (!o.mix.empty()) s["mix"] = o.mix;  // absent: one setting, as in older runs
   if (!o.start_from.empty()) s["start_from"] = o.start_from;
@@ -146,6 +148,7 @@ void imitate(const TrainOptions& o, const std::vector<sm::World>& worlds, Traine
   dagger.episodes = o.imitate_episodes;
   dagger.fit.epochs = o.imitate_epochs;
   dagger.replay = o.imitate_replay;
+  dagger.reconfigure_weight = o.imitate_reconfigure_weight;
   dagger.teacher_kind = o.teacher == "plans" ? sm::TeacherKind::plans : sm::TeacherKind::greedy;
   dagger.fit.sequence_length = trainer.config().recurrent_chunk;  // a recurrent student learns from sequences as PPO does
   decpomdp::ThreadPool pool(o.threads);
@@ -278,7 +281,10 @@ nlohmann::json run_description(const TrainOptions& o) {
 TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& group) {
   const bool writer = group.rank() == 0;
   if (o.out.empty()) throw UsageError("--out is required");
-  if (o.teacher != "greedy" && o.imitate == 0) throw UsageError("--teacher labels DAgger rounds: give --imitate ROUNDS");
+  if (o.imitate == 0 && (o.teacher != "greedy" || o.imitate_reconfigure_weight != 1.0)) {
+    throw UsageError(std::string(o.teacher != "greedy" ? "--teacher labels" : "--imitate-reconfigure-weight weighs") +
+                     " DAgger rounds: give --imitate ROUNDS");
+  }
   if (!o.mix.empty()) check_mix(o);
   std::vector<sm::World> evaluation_worlds;
   for (const fs::path& p : validation_maps(o)) {
@@ -483,6 +489,11 @@ void add_imitation_flags(CLI::App& c, TrainOptions& o) {
                "(a round then costs the same however many came before); 0: every sample")
       ->capture_default_str()
       ->check(whole_number(false));
+  c.add_option("--imitate-reconfigure-weight", o.imitate_reconfigure_weight,
+               "Weight of the samples the teacher labels with a reconfiguration in each behaviour-cloning fit (the "
+               "moves weigh 1)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
 }
 
 void add_train_command(CLI::App& app) {

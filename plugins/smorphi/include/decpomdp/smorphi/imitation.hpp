@@ -13,6 +13,7 @@
 /// plans (what the team knows; the greedy planner only where a robot has none).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -234,6 +235,10 @@ struct DaggerOptions {
   std::size_t replay = 0;
   GreedyOptions teacher;                 ///< the greedy planner's settings
   TeacherKind teacher_kind = TeacherKind::greedy;  ///< who labels
+  /// Weight of the samples the teacher labels with a reconfiguration (the moves weigh 1):
+  /// they are a few in a hundred labels, and a team that misses one at a slit or a shaft
+  /// stays in its room. Overrides fit.label_weights unless 1.
+  double reconfigure_weight = 1.0;
 };
 
 /// @brief One round's report.
@@ -276,6 +281,10 @@ void dagger(const std::vector<BasicWorld<Reward>>& worlds, ppo::Actors& student,
     report.mean_steps = round.episodes.mean_steps;
     train::ImitationConfig fit = options.fit;
     if (options.replay > 0) fit.epoch_samples = options.replay * round.demonstrations.labelled();
+    if (options.reconfigure_weight != 1.0) {
+      fit.label_weights.assign(student.spaces().action_width, options.reconfigure_weight);
+      std::fill_n(fit.label_weights.begin(), 4, 1.0);  // actions 0 to 3 move (Robot::propose())
+    }
     report.fit = imitation.fit(student, all, fit, fit_rng);
     if (on_round) on_round(report);
   }
