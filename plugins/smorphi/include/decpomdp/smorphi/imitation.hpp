@@ -29,6 +29,7 @@
 #include "decpomdp/ppo/actors.hpp"
 #include "decpomdp/random.hpp"
 #include "decpomdp/smorphi/evaluate.hpp"
+#include "decpomdp/smorphi/legality.hpp"
 #include "decpomdp/smorphi/observation.hpp"
 #include "decpomdp/smorphi/planners.hpp"
 #include "decpomdp/thread_pool.hpp"
@@ -283,7 +284,7 @@ void dagger(const std::vector<BasicWorld<Reward>>& worlds, ppo::Actors& student,
     if (options.replay > 0) fit.epoch_samples = options.replay * round.demonstrations.labelled();
     if (options.reconfigure_weight != 1.0) {
       fit.label_weights.assign(student.spaces().action_width, options.reconfigure_weight);
-      std::fill_n(fit.label_weights.begin(), 4, 1.0);  // actions 0 to 3 move (Robot::propose())
+      std::fill_n(fit.label_weights.begin(), move_offsets.size(), 1.0);  // the first actions move
     }
     report.fit = imitation.fit(student, all, fit, fit_rng);
     if (on_round) on_round(report);
