@@ -39,17 +39,13 @@ agents_of() {
   echo "$agents"
 }
 start_of() { echo "plugins/smorphi/policies/$1x$1-$(agents_of "$1")-paper.ckpt"; }
-# The start's network, which PPO must train as it is: the shipped 13x13 student is wider.
-network_of() {
-  if [[ $1 == 13 ]]; then echo "--set recurrent=128 --set hidden_sizes=128,128"; else echo "--set recurrent=64"; fi
-}
 
 train() {
   local size=$1 seed=$2 out=$runs/$1/seed-$2
   [[ -f $out/policy.ckpt ]] && return 0
   mkdir -p "$runs/$size"
   "$smorphi" train --size "$size" --agents "$(agents_of "$size")" --generated --mask --algo mappo \
-    --start-from "$(start_of "$size")" $(network_of "$size") --set actor_warmup=8 --set actor_learning_rate="$rate" \
+    --start-from "$(start_of "$size")" --set actor_warmup=8 --set actor_learning_rate="$rate" \
     --steps "$steps" --seed "$seed" --threads 1 --quiet --out "$out" --overwrite > "$out.log" 2>&1
 }
 

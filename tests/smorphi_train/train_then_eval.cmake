@@ -178,6 +178,20 @@ if(NOT _rounds EQUAL 2 OR NOT EXISTS ${_imitated}/policy-best.ckpt)
   message(FATAL_ERROR "config.json records ${_rounds} imitation rounds, or policy-best.ckpt is missing")
 endif()
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_imitated}/policy.ckpt)
+# PPO from the imitated file trains the file's network as it is (config.json: its one layer
+# of 16, not the preset's), and a --set that changes it is refused, naming the field.
+set(_continue train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 60 --eval-interval 0 --eval-episodes 1
+  --generated --mask --set num_envs=2 --set batch_size=128 --set minibatch_size=64 --steps 128 --quiet
+  --start-from ${_imitated}/policy.ckpt --out ${WORK}/continued)
+run(${_continue})
+file(READ ${WORK}/continued/config.json _config)
+string(JSON _layers GET "${_config}" config hidden_sizes)
+string(REGEX REPLACE "[ \n]" "" _layers "${_layers}")
+execute_process(COMMAND ${SMORPHI} ${_continue} --overwrite --set hidden_sizes=32 ERROR_VARIABLE _err RESULT_VARIABLE _rc)
+if(NOT _layers STREQUAL "[16]" OR _rc EQUAL 0
+   OR NOT _err MATCHES "trains the file's network as it is [(]/hidden_sizes/0: 16 before, 32 now[)]")
+  message(FATAL_ERROR "PPO from a file trained the layers ${_layers}; --set hidden_sizes=32 (${_rc}): ${_err}")
+endif()
 # The same rounds labelled by the team's own plans, the reconfigurations weighing 4:
 # config.json names the teacher and the weight, and the teacher's own round 0 plays other
 # episodes than the greedy planner's.

@@ -160,6 +160,17 @@ TEST_CASE("A trainer starts from given actors, and only before it runs", "[train
   train::Trainer<tasks::Goals, decpomdp::MAPPO> narrow(std::vector<tasks::Goals>(4), {}, wider,
                                                        testing::small_options(""));
   CHECK_THROWS_AS(narrow.start_from(start), std::invalid_argument);
+  // Settings that take the start's network train it; the training settings stay.
+  wider.recurrent = 8;
+  wider.actor_learning_rate = 0.5;
+  const ppo::Config adopted = ppo::with_network_of(wider, start);
+  CHECK(adopted.hidden_sizes == testing::small_config().hidden_sizes);
+  CHECK(adopted.recurrent == 0);
+  CHECK(adopted.actor_learning_rate == 0.5);
+  train::Trainer<tasks::Goals, decpomdp::MAPPO> same(std::vector<tasks::Goals>(4), {}, adopted,
+                                                     testing::small_options(""));
+  same.start_from(start);
+  CHECK(same.learner().actors().net(0).parameters == start.net(0).parameters);
   std::filesystem::remove_all(dir);
 }
 

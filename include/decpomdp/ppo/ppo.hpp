@@ -60,6 +60,25 @@
 
 namespace decpomdp::ppo {
 
+/// @brief @p config with the actor network of @p actors: its hidden layers, activation, input
+/// LayerNorm, GRU width, policy gain, sharing and agent id (the critic, whose layers
+/// `hidden_sizes` sets too, follows), so that a learner of it can start from them
+/// (PPO::set_actors, train::Trainer::start_from). The training settings stay @p config's.
+/// @param config The settings to change.
+/// @param actors The actors (every group of them has one network shape).
+/// @return The settings.
+[[nodiscard]] inline Config with_network_of(Config config, const Actors& actors) {
+  const nn::MlpSpec& spec = actors.net(0).spec;
+  config.hidden_sizes = spec.hidden;
+  config.activation = spec.activation;
+  config.input_norm = spec.input_norm;
+  config.recurrent = spec.recurrent;
+  config.policy_gain = spec.output_gain;
+  config.share_parameters = actors.share_parameters();
+  config.agent_id = actors.agent_id();
+  return config;
+}
+
 /// @brief Proximal policy optimisation for cooperative Dec-POMDPs, with a decentralised
 /// (parameter-shared or per-agent) actor and a critic whose input is @p Critic.
 ///

@@ -26,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -76,15 +77,34 @@ std::shared_ptr<const sm::MapData> analysed(const fs::path& p, const sm::ShapeSe
 
 // The hyperparameters of algorithm A: PPO's from --preset, VDN's and QMIX's the library's
 // defaults (--preset applies to PPO only); then the --set overrides.
+// --start-from: the actors of a policy file trained in this world (a team-invariant policy
+// of any team), for this run's team.
+decpomdp::ppo::Actors starting_actors(const TrainOptions& o) {
+  const decpomdp::train::Policy policy = decpomdp::train::Policy::load(o.start_from);
+  nlohmann::json recorded = policy.environment(), now = world_options_json(o);
+  if (o.neighbours > 0 && recorded.is_object()) recorded["agents"] = now["agents"];  // acts for any team
+  const std::string changed = decpomdp::train::first_difference(recorded, now);
+  if (!changed.empty()) {
+    throw UsageError("--start-from: " + o.start_from + " was trained in another world (" + changed +
+                     "); give the world flags it was trained with");
+  }
+  const decpomdp::ppo::Actors& actors = policy.actors();
+  return actors.spaces().agents == o.agents || !actors.serves_any_team() ? actors : actors.for_team(o.agents);
+}
+
+// With --start-from, PPO trains the start file's network as it is: its shape is taken from
+// the file, and a --set that changes it is refused.
 template <class A>
 typename A::config_type training_config(const TrainOptions& o) {
   typename A::config_type config;
+  std::optional<decpomdp::ppo::Actors> start;
   if constexpr (std::is_same_v<typename A::config_type, decpomdp::ppo::Config>) {
     try {
       config = sm::training_preset(o.preset);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--preset: ") + e.what());
     }
+    if (!o.start_from.empty()) config = decpomdp::ppo::with_network_of(config, start.emplace(starting_actors(o)));
   } else if (o.preset != TrainOptions{}.preset) {
     throw UsageError("--preset applies to mappo and ippo only, not " + o.algo);
   }
@@ -93,6 +113,16 @@ typename A::config_type training_config(const TrainOptions& o) {
       decpomdp::reflect::apply_setting(config, item);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--set ") + e.what());
+    }
+  }
+  if constexpr (std::is_same_v<typename A::config_type, decpomdp::ppo::Config>) {
+    if (start) {
+      const std::string changed = decpomdp::train::first_difference(
+          decpomdp::reflect::to_json(decpomdp::ppo::with_network_of(config, *start)), decpomdp::reflect::to_json(config));
+      if (!changed.empty()) {
+        throw UsageError("--set: --start-from " + o.start_from + " trains the file's network as it is (" + changed +
+                         "): leave that setting out");
+      }
     }
   }
   return config;
@@ -212,21 +242,6 @@ std::vector<std::vector<sm::World>> other_teams(const TrainOptions& o, std::size
     teams.push_back(decpomdp::train::replicate(std::vector<sm::World>{worlds[k]}, num_envs));
   }
   return teams;
-}
-
-// --start-from: the actors of a policy file trained in this world (a team-invariant policy
-// of any team), for this run's team.
-decpomdp::ppo::Actors starting_actors(const TrainOptions& o) {
-  const decpomdp::train::Policy policy = decpomdp::train::Policy::load(o.start_from);
-  nlohmann::json recorded = policy.environment(), now = world_options_json(o);
-  if (o.neighbours > 0 && recorded.is_object()) recorded["agents"] = now["agents"];  // acts for any team
-  const std::string changed = decpomdp::train::first_difference(recorded, now);
-  if (!changed.empty()) {
-    throw UsageError("--start-from: " + o.start_from + " was trained in another world (" + changed +
-                     "); give the world flags it was trained with");
-  }
-  const decpomdp::ppo::Actors& actors = policy.actors();
-  return actors.spaces().agents == o.agents || !actors.serves_any_team() ? actors : actors.for_team(o.agents);
 }
 
 nlohmann::json read_json(const fs::path& path) {
@@ -358,8 +373,7 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
           try {
             trainer.start_from(starting_actors(o));
           } catch (const std::invalid_argument& e) {
-            throw UsageError("--start-from: " + o.start_from + ": " + e.what() +
-                             " (give the --set network options it was trained with)");
+            throw UsageError("--start-from: " + o.start_from + ": " + e.what());
           }
         }
       } else {
@@ -539,8 +553,8 @@ void add_train_command(CLI::App& app) {
       "policy for every team (needs --generated and --neighbours; DAgger rounds mix the settings, PPO "
       "iterations (ippo) take them in turn; the run's own setting, for its evaluations, is the largest team)");
   c->add_option("--start-from", o->start_from,
-                "Start PPO from this policy file's actors (trained in the same world; --set the network options it "
-                "was trained with)")
+                "Start PPO from this policy file's actors (trained in the same world; PPO trains the file's network "
+                "as it is)")
       ->excludes("--imitate");
   c->add_option("--out", o->out, "Run folder")->required();
   c->add_option("--resume", o->resume, "Continue the run of this folder (or checkpoint) with the same settings");
