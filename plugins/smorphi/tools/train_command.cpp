@@ -10,12 +10,12 @@
 // size now and then (with --map: on that map); the test maps stay unseen. With --imitate,
 // DAgger rounds from the greedy planner first teach the actors (imitation.csv: a row per
 // round) and PPO starts from them (--set actor_warmup=K holds the actor while the critic
-// learns its values for K iterations); with --start-from, PPO starts from a policy file. With
-// --mix, one policy of the team-invariant observation trains on generated maps of several
-// settings (DAgger rounds mix them, PPO iterations take them in turn). Writes the
-// trainer's files (config.json with a "smorphi" section added, progress.csv, timing.csv,
-// summary.json, checkpoints/, policy.ckpt = the last policy, which records the world
-// options) plus policy-best.ckpt (the best evaluation: highest
+// learns its values for K iterations); with --start-from, PPO starts from a policy file and
+// trains its network as it is. With --mix, one policy of the team-invariant observation
+// trains on generated maps of several settings (DAgger rounds mix them, PPO iterations take
+// them in turn). Writes the trainer's files (config.json with a "smorphi" section added,
+// progress.csv, timing.csv, summary.json, checkpoints/, policy.ckpt = the last policy, which
+// records the world options) plus policy-best.ckpt (the best evaluation: highest
 // coverage with sampled actions, then return; a greedy policy often loops in place where a
 // sampled one moves on) and curves.svg (mean training return and episode length
 // against timesteps).
@@ -75,8 +75,6 @@ std::shared_ptr<const sm::MapData> analysed(const fs::path& p, const sm::ShapeSe
   return std::make_shared<const sm::MapData>(sm::load_map(p), shapes);
 }
 
-// The hyperparameters of algorithm A: PPO's from --preset, VDN's and QMIX's the library's
-// defaults (--preset applies to PPO only); then the --set overrides.
 // --start-from: the actors of a policy file trained in this world (a team-invariant policy
 // of any team), for this run's team.
 decpomdp::ppo::Actors starting_actors(const TrainOptions& o) {
@@ -92,8 +90,10 @@ decpomdp::ppo::Actors starting_actors(const TrainOptions& o) {
   return actors.spaces().agents == o.agents || !actors.serves_any_team() ? actors : actors.for_team(o.agents);
 }
 
-// With --start-from, PPO trains the start file's network as it is: its shape is taken from
-// the file, and a --set that changes it is refused.
+// The hyperparameters of algorithm A: PPO's from --preset, VDN's and QMIX's the library's
+// defaults (--preset applies to PPO only); then the --set overrides. With --start-from, PPO
+// trains the start file's network as it is: its shape is taken from the file, and a --set
+// that changes it is refused.
 template <class A>
 typename A::config_type training_config(const TrainOptions& o) {
   typename A::config_type config;
@@ -117,8 +117,8 @@ typename A::config_type training_config(const TrainOptions& o) {
   }
   if constexpr (std::is_same_v<typename A::config_type, decpomdp::ppo::Config>) {
     if (start) {
-      const std::string changed = decpomdp::train::first_difference(
-          decpomdp::reflect::to_json(decpomdp::ppo::with_network_of(config, *start)), decpomdp::reflect::to_json(config));
+      const nlohmann::json file_network = decpomdp::reflect::to_json(decpomdp::ppo::with_network_of(config, *start));
+      const std::string changed = decpomdp::train::first_difference(file_network, decpomdp::reflect::to_json(config));
       if (!changed.empty()) {
         throw UsageError("--set: --start-from " + o.start_from + " trains the file's network as it is (" + changed +
                          "): leave that setting out");
