@@ -43,6 +43,11 @@ threads=${THREADS:-2}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 source scripts/lib/sizes.sh
 
+# 48 bounded DAgger rounds (no PPO), alone or labelled by the team's plans; the larger student.
+bounded=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0)
+plans=("${bounded[@]}" --teacher plans)
+wide=(--set recurrent=128 --set hidden_sizes=128,128)
+
 mkdir -p "$runs"
 for size in "${sizes[@]}"; do
   size_setting "$size"
@@ -54,21 +59,11 @@ for size in "${sizes[@]}"; do
         flags=(--seeds "$imitate_seeds" --imitate 12 --imitate-episodes 64 --steps 0 --set recurrent=64) ;;
       paper-imitate-recurrent-long)
         flags=(--seeds "$imitate_seeds" --imitate 24 --imitate-episodes 64 --steps 0 --set recurrent=64) ;;
-      paper-imitate-recurrent-replay)
-        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
-          --set recurrent=64) ;;
-      paper-imitate-plans-replay)
-        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
-          --set recurrent=64 --teacher plans) ;;
-      paper-imitate-plans-large)
-        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
-          --set recurrent=128 --set hidden_sizes=128,128 --teacher plans) ;;
-      paper-imitate-plans-reconfigure)
-        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
-          --set recurrent=64 --teacher plans --imitate-reconfigure-weight 4) ;;
-      paper-imitate-plans-large-reconfigure)
-        flags=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0
-          --set recurrent=128 --set hidden_sizes=128,128 --teacher plans --imitate-reconfigure-weight 4) ;;
+      paper-imitate-recurrent-replay) flags=("${bounded[@]}" --set recurrent=64) ;;
+      paper-imitate-plans-replay) flags=("${plans[@]}" --set recurrent=64) ;;
+      paper-imitate-plans-large) flags=("${plans[@]}" "${wide[@]}") ;;
+      paper-imitate-plans-reconfigure) flags=("${plans[@]}" --set recurrent=64 --imitate-reconfigure-weight 4) ;;
+      paper-imitate-plans-large-reconfigure) flags=("${plans[@]}" "${wide[@]}" --imitate-reconfigure-weight 4) ;;
       best-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes --set recurrent=64) ;;
       best) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes) ;;
       *) echo "recurrent: unknown recipe $recipe" >&2; exit 1 ;;
