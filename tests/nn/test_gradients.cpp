@@ -156,6 +156,67 @@ TEST_CASE("A GRU's backward pass through time matches finite differences", "[nn]
       12);
 }
 
+TEST_CASE("A convolutional encoder's backward pass matches finite differences", "[nn][gradient][conv]") {
+  // Two 4 x 5 planes and three more inputs; 3 x 3 kernels give 2 x 3 positions.
+  const nn::ConvSpec conv{.channels = 2, .height = 4, .width = 5, .filters = 3, .kernel = 3};
+  check_gradients({.inputs = 43, .hidden = {6}, .outputs = 3, .activation = nn::Activation::tanh, .input_norm = true,
+                   .conv = conv},
+                  21);
+  check_gradients({.inputs = 40, .hidden = {}, .outputs = 2, .activation = nn::Activation::relu, .conv = conv}, 22);
+  check_recurrent_gradients({.inputs = 41, .hidden = {}, .outputs = 3, .activation = nn::Activation::tanh,
+                             .recurrent = 4, .conv = conv},
+                            23);
+}
+
+TEST_CASE("A convolutional encoder applies each kernel at every position of the planes", "[nn][conv]") {
+  decpomdp::Rng rng{24};
+  const nn::ConvSpec conv{.channels = 2, .height = 4, .width = 4, .filters = 2, .kernel = 2};
+  const nn::MlpSpec spec{
+      .inputs = 34, .hidden = {}, .outputs = 1, .activation = nn::Activation::identity, .conv = conv};
+  REQUIRE(spec.encoded_inputs() == 2 * 9 + 2);
+  nn::Mlp<double> net = nn::make_mlp<double>(spec, rng);
+  for (Eigen::Index i = 0; i < net.parameters.size(); ++i) net.parameters[i] = rng.normal();
+  const Mat x = random_matrix(34, 2, rng);
+  nn::MlpWorkspace<double> ws(spec, 2);
+  nn::forward(net, x, ws);
+  const auto w = net.conv_weight(net.parameters);
+  const auto b = net.conv_bias(net.parameters);
+  for (Eigen::Index j = 0; j < 2; ++j) {
+    for (int f = 0; f < 2; ++f) {
+      for (int oy = 0; oy < 3; ++oy) {
+        for (int ox = 0; ox < 3; ++ox) {
+          double expected = b[f];
+          for (int ch = 0; ch < 2; ++ch) {
+            for (int ky = 0; ky < 2; ++ky) {
+              for (int kx = 0; kx < 2; ++kx) {
+                expected += w(f, (ch * 2 + ky) * 2 + kx) * x(ch * 16 + (oy + ky) * 4 + ox + kx, j);
+              }
+            }
+          }
+          INFO("column " << j << ", filter " << f << ", position " << oy << ", " << ox);
+          CHECK(ws.encoded((oy * 3 + ox) * 2 + f, j) == Approx(expected).epsilon(1e-12));
+        }
+      }
+    }
+    // The inputs after the planes pass through unchanged.
+    CHECK(ws.encoded(18, j) == x(32, j));
+    CHECK(ws.encoded(19, j) == x(33, j));
+  }
+}
+
+TEST_CASE("A network spec with an encoder survives JSON and is checked against its inputs", "[nn][conv]") {
+  const nn::MlpSpec spec{.inputs = 40, .hidden = {8}, .outputs = 3, .recurrent = 4,
+                         .conv = {.channels = 2, .height = 4, .width = 5, .filters = 3, .kernel = 3}};
+  CHECK(nn::spec_from_json(nn::spec_to_json(spec)) == spec);
+  CHECK_FALSE(nn::spec_to_json(nn::MlpSpec{.inputs = 4, .hidden = {}, .outputs = 2}).contains("conv"));
+  nn::MlpSpec too_few = spec;
+  too_few.inputs = 39;
+  CHECK_THROWS_WITH(too_few.validate(), Catch::Contains("need 40 inputs, the network has 39"));
+  nn::MlpSpec wide_kernel = spec;
+  wide_kernel.conv.kernel = 5;
+  CHECK_THROWS_WITH(wide_kernel.validate(), Catch::Contains("a kernel of 5 does not fit planes of 4 x 5"));
+}
+
 TEST_CASE("A GRU's state carries over steps and restarts at an episode start", "[nn][recurrent]") {
   decpomdp::Rng rng{13};
   const nn::MlpSpec spec{.inputs = 4, .hidden = {6}, .outputs = 2, .recurrent = 5};

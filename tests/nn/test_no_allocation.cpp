@@ -61,26 +61,29 @@ TEST_CASE("A training step allocates nothing", "[nn][allocation]") {
   // Large enough that one unsplit product would need heap packing buffers.
   for (std::size_t recurrent : {0, 64}) {
     for (bool norm : {false, true}) {
-      const nn::MlpSpec spec{.inputs = 700, .hidden = {300, 128}, .outputs = 5, .input_norm = norm,
-                             .recurrent = recurrent};
-      auto net = nn::make_mlp<float>(spec, rng);
-      nn::MlpWorkspace<float> ws(spec, 300);
-      nn::Matrix<float> x = nn::Matrix<float>::Random(700, 300);
-      const nn::Matrix<float> initial = nn::Matrix<float>::Zero(64, 75);
-      std::vector<std::uint8_t> starts(300, 0);
-      nn::Vector<float> grad = nn::Vector<float>::Zero(net.parameters.size());
-      nn::AdamState<float> adam(net.parameters.size());
-      std::vector<float> lp(5);
-      train_step(net, net, x, ws, grad, adam, lp, initial, starts);  // warm-up (nothing should be lazily allocated)
+      for (std::size_t filters : {0, 16}) {  // with an encoder of six 10 x 10 planes
+        const nn::MlpSpec spec{.inputs = 700, .hidden = {300, 128}, .outputs = 5, .input_norm = norm,
+                               .recurrent = recurrent,
+                               .conv = {.channels = 6, .height = 10, .width = 10, .filters = filters, .kernel = 3}};
+        auto net = nn::make_mlp<float>(spec, rng);
+        nn::MlpWorkspace<float> ws(spec, 300);
+        nn::Matrix<float> x = nn::Matrix<float>::Random(700, 300);
+        const nn::Matrix<float> initial = nn::Matrix<float>::Zero(64, 75);
+        std::vector<std::uint8_t> starts(300, 0);
+        nn::Vector<float> grad = nn::Vector<float>::Zero(net.parameters.size());
+        nn::AdamState<float> adam(net.parameters.size());
+        std::vector<float> lp(5);
+        train_step(net, net, x, ws, grad, adam, lp, initial, starts);  // warm-up (nothing should be lazily allocated)
 
-      Eigen::internal::set_is_malloc_allowed(false);
-      const long before = new_calls.load();
-      for (int i = 0; i < 3; ++i) train_step(net, net, x, ws, grad, adam, lp, initial, starts);
-      const long news = new_calls.load() - before;
-      Eigen::internal::set_is_malloc_allowed(true);
-      INFO("input_norm " << norm << ", recurrent " << recurrent);
-      CHECK(news == 0);
-      CHECK(eigen_heap_allocations.load() == 0);
+        Eigen::internal::set_is_malloc_allowed(false);
+        const long before = new_calls.load();
+        for (int i = 0; i < 3; ++i) train_step(net, net, x, ws, grad, adam, lp, initial, starts);
+        const long news = new_calls.load() - before;
+        Eigen::internal::set_is_malloc_allowed(true);
+        INFO("input_norm " << norm << ", recurrent " << recurrent << ", filters " << filters);
+        CHECK(news == 0);
+        CHECK(eigen_heap_allocations.load() == 0);
+      }
     }
   }
 }

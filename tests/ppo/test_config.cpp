@@ -118,6 +118,13 @@ TEST_CASE("Invalid hyperparameters are rejected with the field's name", "[ppo][c
   CHECK_THROWS_WITH(ppo::validate(c), Catch::Contains("batch_size must give a rollout length"));
   c.recurrent = 0;
   CHECK_NOTHROW(ppo::validate(c));  // a feed-forward actor has no sequences
+  c = ppo::Config{};
+  c.conv_filters = 8;  // an encoder needs the planes' shape
+  CHECK_THROWS_WITH(ppo::validate(c), Catch::Contains("conv_planes must be three positive sizes"));
+  c.conv_planes = {6, 0, 6};
+  CHECK_THROWS_WITH(ppo::validate(c), Catch::Contains("conv_planes") && Catch::Contains("6,0,6"));
+  c.conv_planes = {6, 6, 6};
+  CHECK_NOTHROW(ppo::validate(c));
 }
 
 TEST_CASE("The guides list every field with its default and help", "[ppo][config][docs]") {

@@ -159,11 +159,12 @@ endif()
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_hint}/policy.ckpt)
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_hint}/policy.ckpt --give-way)
 # Imitation of the greedy planner before PPO: a row per DAgger round in imitation.csv, the
-# rounds in config.json, and with no PPO budget the imitated policy is the one written.
+# rounds in config.json, and with no PPO budget the imitated policy is the one written. The
+# student has a convolutional encoder of its window's planes.
 set(_imitated ${WORK}/imitated)
 run(train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 60 --eval-interval 1 --eval-episodes 1 --generated
-  --mask --set hidden_sizes=16 --quiet --imitate 2 --imitate-episodes 2 --imitate-epochs 2 --steps 0
-  --out ${_imitated})
+  --mask --set hidden_sizes=16 --set conv_filters=4 --quiet --imitate 2 --imitate-episodes 2 --imitate-epochs 2
+  --steps 0 --out ${_imitated})
 file(STRINGS ${_imitated}/imitation.csv _rows)
 list(LENGTH _rows _row_count)
 list(GET _rows 0 _header)
@@ -179,7 +180,8 @@ if(NOT _rounds EQUAL 2 OR NOT EXISTS ${_imitated}/policy-best.ckpt)
 endif()
 run(eval --map ${MAPS}/test/13_1.map --episodes 1 --seed 5 --max-steps 40 --policy ${_imitated}/policy.ckpt)
 # PPO from the imitated file trains the file's network as it is (config.json: its one layer
-# of 16, not the preset's), and a --set that changes it is refused, naming the field.
+# of 16, not the preset's, and its encoder of the six 6 x 6 window planes), and a --set that
+# changes it is refused, naming the field.
 set(_continue train --size 13 --agents 2 --seed 3 --threads 2 --max-steps 60 --eval-interval 0 --eval-episodes 1
   --generated --mask --set num_envs=2 --set batch_size=128 --set minibatch_size=64 --steps 128 --quiet
   --start-from ${_imitated}/policy.ckpt --out ${WORK}/continued)
@@ -187,6 +189,12 @@ run(${_continue})
 file(READ ${WORK}/continued/config.json _config)
 string(JSON _layers GET "${_config}" config hidden_sizes)
 string(REGEX REPLACE "[ \n]" "" _layers "${_layers}")
+string(JSON _filters GET "${_config}" config conv_filters)
+string(JSON _planes GET "${_config}" config conv_planes)
+string(REGEX REPLACE "[ \n]" "" _planes "${_planes}")
+if(NOT _filters EQUAL 4 OR NOT _planes STREQUAL "[6,6,6]")
+  message(FATAL_ERROR "PPO from a file with an encoder of 4 filters trained ${_filters} filters over ${_planes}")
+endif()
 execute_process(COMMAND ${SMORPHI} ${_continue} --overwrite --set hidden_sizes=32 ERROR_VARIABLE _err RESULT_VARIABLE _rc)
 if(NOT _layers STREQUAL "[16]" OR _rc EQUAL 0
    OR NOT _err MATCHES "trains the file's network as it is [(]/hidden_sizes/0: 16 before, 32 now[)]")

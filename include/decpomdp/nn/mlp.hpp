@@ -14,6 +14,11 @@
 /// output layer over sequences (see gru.hpp for the column order and the start flags), so
 /// its forward pass takes the state entering each sequence.
 ///
+/// A convolutional encoder (`conv.filters > 0`, conv.hpp) sits between the LayerNorm and the
+/// first hidden layer: it replaces the image planes at the input's start by its feature
+/// maps, and the first layer reads those and the rest of the input. Its kernels follow the
+/// LayerNorm in the flat vector.
+///
 /// A forward or backward pass allocates nothing: the activations live in an MlpWorkspace
 /// sized once for the largest batch, bias and activation are applied in place on the
 /// product's output, and products go through gemm_add.
@@ -45,6 +50,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decpomdp/nn/activation.hpp"
+#include "decpomdp/nn/conv.hpp"
 #include "decpomdp/nn/gemm.hpp"
 #include "decpomdp/nn/gru.hpp"
 #include "decpomdp/nn/instances.hpp"
@@ -62,19 +68,26 @@ struct MlpSpec {
   double hidden_gain = 0.0;                ///< orthogonal-init gain of hidden layers; 0 = default_gain(activation)
   double output_gain = 1.0;                ///< orthogonal-init gain of the output layer (0.01 for a policy head)
   std::size_t recurrent = 0;               ///< width of a GRU between the hidden layers and the output layer (0 = none)
+  ConvSpec conv{};                         ///< an encoder of the planes at the input's start (none by default)
 
   /// @brief Number of weight layers (hidden layers + the output layer; the GRU is apart).
   /// @return `hidden.size() + 1`.
   [[nodiscard]] std::size_t layer_count() const noexcept { return hidden.size() + 1; }
-  /// @brief Input width of the GRU: the last hidden layer's width, or the inputs.
+  /// @brief Width of what the first layer reads: the inputs, or with an encoder its feature
+  /// maps and the inputs after the planes.
+  /// @return The first layer's fan-in.
+  [[nodiscard]] std::size_t encoded_inputs() const noexcept {
+    return conv.enabled() ? conv.outputs() + inputs - conv.plane_inputs() : inputs;
+  }
+  /// @brief Input width of the GRU: the last hidden layer's width, or the encoded inputs.
   /// @return Its fan-in.
-  [[nodiscard]] std::size_t gru_inputs() const noexcept { return hidden.empty() ? inputs : hidden.back(); }
+  [[nodiscard]] std::size_t gru_inputs() const noexcept { return hidden.empty() ? encoded_inputs() : hidden.back(); }
   /// @brief Input width of a layer.
   /// @param layer Layer index in [0, layer_count()).
   /// @return Its fan-in (the output layer reads the GRU where there is one).
   [[nodiscard]] std::size_t layer_inputs(std::size_t layer) const {
     if (recurrent > 0 && layer + 1 == layer_count()) return recurrent;
-    return layer == 0 ? inputs : hidden[layer - 1];
+    return layer == 0 ? encoded_inputs() : hidden[layer - 1];
   }
   /// @brief Output width of a layer.
   /// @param layer Layer index in [0, layer_count()).
@@ -85,18 +98,20 @@ struct MlpSpec {
   /// @brief Total number of parameters.
   /// @return The length of the flat parameter vector.
   [[nodiscard]] std::size_t parameter_count() const {
-    std::size_t n = input_norm ? 2 * inputs : 0;
+    std::size_t n = (input_norm ? 2 * inputs : 0) + conv.parameter_count();
     for (std::size_t l = 0; l < layer_count(); ++l) n += layer_outputs(l) * (layer_inputs(l) + 1);
     return n + (recurrent > 0 ? gru_parameter_count(gru_inputs(), recurrent) : 0);
   }
   /// @brief Checks the shape.
-  /// @throws std::invalid_argument if a width is zero or a gain is negative.
+  /// @throws std::invalid_argument if a width is zero, a gain is negative or the encoder
+  /// does not fit the inputs.
   void validate() const {
     if (inputs == 0 || outputs == 0) throw std::invalid_argument("MlpSpec: inputs and outputs must be positive");
     for (std::size_t h : hidden) {
       if (h == 0) throw std::invalid_argument("MlpSpec: hidden layer widths must be positive");
     }
     if (hidden_gain < 0.0 || output_gain < 0.0) throw std::invalid_argument("MlpSpec: gains must not be negative");
+    conv.validate(inputs);
   }
   /// @brief Specs compare member by member.
   friend bool operator==(const MlpSpec&, const MlpSpec&) = default;
@@ -105,13 +120,15 @@ struct MlpSpec {
 /// @brief An MlpSpec as JSON.
 /// @param spec The spec.
 /// @return `{"inputs", "hidden", "outputs", "activation", "input_norm", "hidden_gain", "output_gain"}`,
-/// and `"recurrent"` for a recurrent network (feed-forward specs are written as before it existed).
+/// `"recurrent"` for a recurrent network and `"conv"` for one with an encoder (other specs are
+/// written as before those existed).
 [[nodiscard]] inline nlohmann::json spec_to_json(const MlpSpec& spec) {
   nlohmann::json j = {{"inputs", spec.inputs},           {"hidden", spec.hidden},
                       {"outputs", spec.outputs},         {"activation", std::string(to_string(spec.activation))},
                       {"input_norm", spec.input_norm},   {"hidden_gain", spec.hidden_gain},
                       {"output_gain", spec.output_gain}};
   if (spec.recurrent > 0) j["recurrent"] = spec.recurrent;
+  if (spec.conv.enabled()) j["conv"] = conv_to_json(spec.conv);
   return j;
 }
 
@@ -132,6 +149,7 @@ struct MlpSpec {
     spec.hidden_gain = j.at("hidden_gain").get<double>();
     spec.output_gain = j.at("output_gain").get<double>();
     if (j.contains("recurrent")) spec.recurrent = j.at("recurrent").get<std::size_t>();
+    if (j.contains("conv")) spec.conv = conv_from_json(j.at("conv"));
     spec.validate();
     return spec;
   } catch (const nlohmann::json::exception& e) {
@@ -143,6 +161,8 @@ struct MlpSpec {
 struct MlpLayout {
   std::size_t norm_gain = 0;              ///< offset of the LayerNorm gain (if any)
   std::size_t norm_bias = 0;              ///< offset of the LayerNorm bias (if any)
+  std::size_t conv_weights = 0;           ///< offset of the encoder's kernels (`filters x patch`, if any)
+  std::size_t conv_bias = 0;              ///< offset of the encoder's biases (if any)
   std::vector<std::size_t> weights;       ///< offset of each layer's weights
   std::vector<std::size_t> biases;        ///< offset of each layer's bias
   std::size_t gru = 0;                    ///< offset of the GRU (if any)
@@ -157,6 +177,12 @@ struct MlpLayout {
       at += spec.inputs;
       norm_bias = at;
       at += spec.inputs;
+    }
+    if (spec.conv.enabled()) {
+      conv_weights = at;
+      at += spec.conv.filters * spec.conv.patch();
+      conv_bias = at;
+      at += spec.conv.filters;
     }
     for (std::size_t l = 0; l < spec.layer_count(); ++l) {
       weights.push_back(at);
@@ -226,6 +252,32 @@ struct Mlp {
   [[nodiscard]] Eigen::Map<Vector<Scalar>> norm_bias(Vector<Scalar>& flat) const {
     return {flat.data() + layout.norm_bias, static_cast<Eigen::Index>(spec.inputs)};
   }
+  /// @brief The encoder's kernels, one row per filter (requires `spec.conv.enabled()`).
+  /// @param flat Parameters, gradients or moments.
+  /// @return A writable `filters x patch` view.
+  [[nodiscard]] Eigen::Map<Matrix<Scalar>> conv_weight(Vector<Scalar>& flat) const {
+    return {flat.data() + layout.conv_weights, static_cast<Eigen::Index>(spec.conv.filters),
+            static_cast<Eigen::Index>(spec.conv.patch())};
+  }
+  /// @brief The encoder's kernels (requires `spec.conv.enabled()`).
+  /// @param flat Parameters, gradients or moments.
+  /// @return A read-only view.
+  [[nodiscard]] Eigen::Map<const Matrix<Scalar>> conv_weight(const Vector<Scalar>& flat) const {
+    return {flat.data() + layout.conv_weights, static_cast<Eigen::Index>(spec.conv.filters),
+            static_cast<Eigen::Index>(spec.conv.patch())};
+  }
+  /// @brief The encoder's biases (requires `spec.conv.enabled()`).
+  /// @param flat Parameters, gradients or moments.
+  /// @return A writable view.
+  [[nodiscard]] Eigen::Map<Vector<Scalar>> conv_bias(Vector<Scalar>& flat) const {
+    return {flat.data() + layout.conv_bias, static_cast<Eigen::Index>(spec.conv.filters)};
+  }
+  /// @brief The encoder's biases (requires `spec.conv.enabled()`).
+  /// @param flat Parameters, gradients or moments.
+  /// @return A read-only view.
+  [[nodiscard]] Eigen::Map<const Vector<Scalar>> conv_bias(const Vector<Scalar>& flat) const {
+    return {flat.data() + layout.conv_bias, static_cast<Eigen::Index>(spec.conv.filters)};
+  }
   /// @brief The GRU's blocks (requires `spec.recurrent > 0`).
   /// @param flat Parameters, gradients or moments.
   /// @return Writable views.
@@ -252,6 +304,11 @@ struct MlpWorkspace {
   Matrix<Scalar> norm_out;              ///< LayerNorm: gain * standardised + bias
   Matrix<Scalar> norm_delta;            ///< gradient with respect to norm_out (or the inputs)
   Vector<Scalar> norm_rstd;             ///< LayerNorm: 1 / standard deviation per column
+  Matrix<Scalar> patches;               ///< encoder: the gathered patches (`patch x positions * batch`)
+  Matrix<Scalar> conv_out;              ///< encoder: activations, then their gradients (`filters x positions * batch`)
+  Matrix<Scalar> patch_delta;           ///< encoder: gradient with respect to the patches
+  Matrix<Scalar> encoded;               ///< encoder: what the first layer reads (feature maps, then the other inputs)
+  Matrix<Scalar> encoded_delta;         ///< encoder: gradient with respect to `encoded`
   GruWorkspace<Scalar> gru;             ///< the GRU's pass (recurrent networks)
 
   MlpWorkspace() = default;
@@ -279,6 +336,14 @@ struct MlpWorkspace {
       norm_rstd.resize(capacity);
     }
     if (spec.recurrent > 0) gru.resize(spec.recurrent, max_batch);
+    if (spec.conv.enabled()) {
+      const auto columns = static_cast<Eigen::Index>(spec.conv.positions()) * capacity;
+      patches.resize(static_cast<Eigen::Index>(spec.conv.patch()), columns);
+      patch_delta.resize(patches.rows(), columns);
+      conv_out.resize(static_cast<Eigen::Index>(spec.conv.filters), columns);
+      encoded.resize(static_cast<Eigen::Index>(spec.encoded_inputs()), capacity);
+      encoded_delta.resize(encoded.rows(), capacity);
+    }
   }
 };
 
@@ -366,14 +431,74 @@ void layer_norm_backward(const Mlp<Scalar>& net, MlpWorkspace<Scalar>& ws, Vecto
   }
 }
 
-// The input of hidden layer l in the last forward pass (the normalised input for l = 0
-// with input LayerNorm).
+// What the encoder (or the first layer without one) reads: the input, or the normalised input
+// with input LayerNorm.
+template <class Scalar>
+Eigen::Ref<const Matrix<Scalar>> network_input(const Mlp<Scalar>& net, const Eigen::Ref<const Matrix<Scalar>>& input,
+                                               const MlpWorkspace<Scalar>& ws) {
+  if (net.spec.input_norm) return ws.norm_out.leftCols(ws.batch);
+  return input;
+}
+
+// The input of hidden layer l in the last forward pass (for l = 0 the encoder's output, or
+// the network's input).
 template <class Scalar>
 Eigen::Ref<const Matrix<Scalar>> layer_input(const Mlp<Scalar>& net, const Eigen::Ref<const Matrix<Scalar>>& input,
                                              const MlpWorkspace<Scalar>& ws, std::size_t l) {
   if (l > 0) return ws.outputs[l - 1].leftCols(ws.batch);
-  if (net.spec.input_norm) return ws.norm_out.leftCols(ws.batch);
-  return input;
+  if (net.spec.conv.enabled()) return ws.encoded.leftCols(ws.batch);
+  return network_input(net, input, ws);
+}
+
+// The encoder's pass: kernels times the batch's patches, the activation, then per column the
+// feature maps followed by the inputs after the planes.
+template <class Scalar>
+void conv_forward(const Mlp<Scalar>& net, const Eigen::Ref<const Matrix<Scalar>>& x, MlpWorkspace<Scalar>& ws) {
+  const ConvSpec& c = net.spec.conv;
+  const Eigen::Index n = x.cols();
+  const auto columns = static_cast<Eigen::Index>(c.positions()) * n;
+  const auto maps = static_cast<Eigen::Index>(c.outputs());
+  const auto planes = static_cast<Eigen::Index>(c.plane_inputs());
+  const Eigen::Index rest = x.rows() - planes;
+  gather_patches<Scalar>(c, x, ws.patches.leftCols(columns));
+  auto y = ws.conv_out.leftCols(columns);
+  y.colwise() = net.conv_bias(net.parameters);
+  gemm_add<false, false, Scalar>(y, net.conv_weight(net.parameters), ws.patches.leftCols(columns));
+  activate(net.spec.activation, y);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    ws.encoded.col(j).head(maps) = Eigen::Map<const Vector<Scalar>>(y.data() + j * maps, maps);
+    ws.encoded.col(j).tail(rest) = x.col(j).tail(rest);
+  }
+}
+
+// The encoder's backward pass from ws.encoded_delta: the kernels' gradients, and dL/dx into
+// @p x_gradient when it is not null.
+template <class Scalar>
+void conv_backward(const Mlp<Scalar>& net, MlpWorkspace<Scalar>& ws, Vector<Scalar>& grad, Matrix<Scalar>* x_gradient) {
+  const ConvSpec& c = net.spec.conv;
+  const Eigen::Index n = ws.batch;
+  const auto columns = static_cast<Eigen::Index>(c.positions()) * n;
+  const auto maps = static_cast<Eigen::Index>(c.outputs());
+  const auto planes = static_cast<Eigen::Index>(c.plane_inputs());
+  const Eigen::Index rest = static_cast<Eigen::Index>(net.spec.inputs) - planes;
+  // dL/d(pre-activation) overwrites the activations once activation_backward has read them.
+  auto y = ws.conv_out.leftCols(columns);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::Map<Vector<Scalar>> out(y.data() + j * maps, maps);
+    auto delta = ws.encoded_delta.col(j).head(maps);
+    activation_backward(net.spec.activation, delta, out);
+    out = delta;
+  }
+  gemm_add<false, true, Scalar>(net.conv_weight(grad), y, ws.patches.leftCols(columns));
+  net.conv_bias(grad) += y.rowwise().sum();
+  if (x_gradient == nullptr) return;
+  auto dpatches = ws.patch_delta.leftCols(columns);
+  dpatches.setZero();
+  gemm_add<true, false, Scalar>(dpatches, net.conv_weight(net.parameters), y);
+  auto dx = x_gradient->leftCols(n);
+  dx.topRows(planes).setZero();
+  scatter_patches<Scalar>(c, dpatches, dx);
+  dx.bottomRows(rest) = ws.encoded_delta.leftCols(n).bottomRows(rest);
 }
 
 template <class Scalar>
@@ -413,6 +538,7 @@ Columns<Scalar> forward(const Mlp<Scalar>& net, const Eigen::Ref<const Matrix<Sc
     layer_norm_forward<Scalar>(input, net.parameters.data() + net.layout.norm_gain,
                                net.parameters.data() + net.layout.norm_bias, ws);
   }
+  if (net.spec.conv.enabled()) conv_forward(net, network_input(net, input, ws), ws);
   const auto features = [&](std::size_t l) { return layer_input(net, input, ws, l); };
   for (std::size_t l = 0; l < last; ++l) layer(l, features(l));
   if (recurrent) {
@@ -483,8 +609,10 @@ void backward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen::Ref<cons
   const std::size_t last = net.spec.layer_count() - 1;
   const bool recurrent = net.spec.recurrent > 0;
   if (input_gradient != nullptr) input_gradient->resize(static_cast<Eigen::Index>(net.spec.inputs), n);
-  // With LayerNorm the gradient first goes to the norm's output, else straight to the input.
-  Matrix<Scalar>* const first_target = net.spec.input_norm ? &ws.norm_delta : input_gradient;
+  // The gradient below the first layer goes to the encoder's output, or to the norm's output
+  // with LayerNorm, else straight to the input.
+  Matrix<Scalar>* const input_target = net.spec.input_norm ? &ws.norm_delta : input_gradient;
+  Matrix<Scalar>* const first_target = net.spec.conv.enabled() ? &ws.encoded_delta : input_target;
   const auto features = [&](std::size_t l) { return detail::layer_input(net, input, ws, l); };
   for (std::size_t l = last + 1; l-- > 0;) {
     auto delta = ws.deltas[l].leftCols(n);
@@ -508,6 +636,7 @@ void backward(const Mlp<Scalar>& net, const std::type_identity_t<Eigen::Ref<cons
                            last > 0 ? &ws.deltas[last - 1] : first_target, nullptr);
     }
   }
+  if (net.spec.conv.enabled()) detail::conv_backward(net, ws, grad, input_target);
   if (net.spec.input_norm) detail::layer_norm_backward(net, ws, grad, input_gradient);
 }
 
@@ -544,8 +673,8 @@ void orthogonal_init(const Eigen::MatrixBase<Derived>& target, double gain, Rng&
   }
 }
 
-/// @brief A network with orthogonal weights (hidden gain for hidden layers, output gain
-/// for the last one), zero biases and a unit LayerNorm.
+/// @brief A network with orthogonal weights (hidden gain for hidden layers and the encoder's
+/// kernels, output gain for the last layer), zero biases and a unit LayerNorm.
 /// @tparam Scalar float or double.
 /// @param spec The shape.
 /// @param rng The generator for the weights.
@@ -559,6 +688,7 @@ template <class Scalar>
     const double gain = l + 1 == spec.layer_count() ? spec.output_gain : hidden_gain;
     orthogonal_init(net.weight(net.parameters, l), gain, rng);
   }
+  if (spec.conv.enabled()) orthogonal_init(net.conv_weight(net.parameters), hidden_gain, rng);
   if (spec.recurrent > 0) {  // unit gain, as for the GRUs of recurrent MAPPO
     auto gru = net.gru(net.parameters);
     orthogonal_init(gru.w, 1.0, rng);

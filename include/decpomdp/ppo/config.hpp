@@ -53,9 +53,12 @@ struct Config {
   std::size_t recurrent = 0;            ///< width of a GRU in the actor before its output layer (0 = feed-forward)
   std::size_t recurrent_chunk = 16;     ///< steps per training sequence of a recurrent actor or critic (truncated backpropagation through time)
   std::size_t critic_recurrent = 0;     ///< width of a GRU in the critic before its output layer (0 = feed-forward)
+  std::size_t conv_filters = 0;         ///< kernels of a convolutional encoder of the actor's observation planes (0 = none)
+  std::size_t conv_kernel = 3;          ///< side of the encoder's kernels
+  std::vector<std::size_t> conv_planes; ///< the planes at the observation's start: channels, height, width
 
   /// @brief One help line per field, in field order (the CLI's `--help` and the docs).
-  static constexpr std::array<reflect::Help, 29> help{{
+  static constexpr std::array<reflect::Help, 32> help{{
       {"num_envs", "training environments stepped together (workers)"},
       {"batch_size", "joint environment steps per iteration over all environments (rounded up to a multiple of num_envs)"},
       {"minibatch_size", "agent samples per gradient step"},
@@ -85,6 +88,9 @@ struct Config {
       {"recurrent", "width of a GRU in the actor between its hidden layers and its output layer (recurrent MAPPO / IPPO; 0 = feed-forward)"},
       {"recurrent_chunk", "steps per training sequence of a recurrent actor or critic: backpropagation through time stops at its start (1, 2, 4, ..., 64; divides the minibatch and the rollout length)"},
       {"critic_recurrent", "width of a GRU in the critic between its hidden layers and its output layer (0 = feed-forward)"},
+      {"conv_filters", "kernels of a convolutional encoder of the planes at the start of the actor's observation, before its hidden layers (0 = none; nn/conv.hpp)"},
+      {"conv_kernel", "side of the encoder's square kernels (stride 1, no padding)"},
+      {"conv_planes", "the planes at the start of the observation, channels,height,width, channel-major and row-major (smorphi fills in its window's)"},
   }};
 };
 
@@ -95,7 +101,7 @@ BOOST_HANA_ADAPT_STRUCT(decpomdp::ppo::Config, num_envs, batch_size, minibatch_s
                         critic_learning_rate, adam_epsilon, gamma, gae_lambda, clip, value_clip, value_coef,
                         entropy_coef, max_grad_norm, huber_delta, target_kl, normalize_advantages,
                         value_normalization, hidden_sizes, activation, input_norm, share_parameters, agent_id,
-                        critic_observation, policy_gain, actor_warmup, recurrent, recurrent_chunk, critic_recurrent);
+                        critic_observation, policy_gain, actor_warmup, recurrent, recurrent_chunk, critic_recurrent, conv_filters, conv_kernel, conv_planes);
 /// @endcond
 
 namespace decpomdp::ppo {
@@ -151,6 +157,13 @@ inline void validate(const Config& config) {
     if (h == 0) fail("hidden_sizes", "must hold positive widths", config.hidden_sizes);
   }
   if (!(config.policy_gain > 0)) fail("policy_gain", "must be positive", config.policy_gain);
+  if (config.conv_filters > 0) {
+    if (config.conv_kernel == 0) fail("conv_kernel", "must be at least 1", config.conv_kernel);
+    const auto& p = config.conv_planes;
+    if (p.size() != 3 || std::find(p.begin(), p.end(), 0U) != p.end()) {
+      fail("conv_planes", "must be three positive sizes, channels,height,width, for conv_filters", p);
+    }
+  }
   const std::size_t chunk = config.recurrent_chunk;
   if (chunk == 0 || chunk > 64 || (chunk & (chunk - 1)) != 0) fail("recurrent_chunk", "must be 1, 2, 4, 8, 16, 32 or 64", chunk);
   if (config.recurrent > 0 || config.critic_recurrent > 0) {

@@ -61,7 +61,7 @@
 namespace decpomdp::ppo {
 
 /// @brief @p config with the actor network of @p actors: its hidden layers, activation, input
-/// LayerNorm, GRU width, policy gain, sharing and agent id (the critic, whose layers
+/// LayerNorm, GRU width, encoder, policy gain, sharing and agent id (the critic, whose layers
 /// `hidden_sizes` sets too, follows), so that a learner of it can start from them
 /// (PPO::set_actors, train::Trainer::start_from). The training settings stay @p config's.
 /// @param config The settings to change.
@@ -73,6 +73,10 @@ namespace decpomdp::ppo {
   config.activation = spec.activation;
   config.input_norm = spec.input_norm;
   config.recurrent = spec.recurrent;
+  config.conv_filters = spec.conv.filters;
+  config.conv_kernel = spec.conv.kernel;
+  config.conv_planes = spec.conv.enabled() ? std::vector{spec.conv.channels, spec.conv.height, spec.conv.width}
+                                           : std::vector<std::size_t>{};
   config.policy_gain = spec.output_gain;
   config.share_parameters = actors.share_parameters();
   config.agent_id = actors.agent_id();
@@ -437,6 +441,10 @@ class PPO {
     Rng init = SeedTree{seed}.stream(Stream::initialisation).child("actor").rng();
     nn::MlpSpec spec = network_spec(c, 0, 0, c.policy_gain);
     spec.recurrent = c.recurrent;
+    if (c.conv_filters > 0) {
+      spec.conv = {.channels = c.conv_planes[0], .height = c.conv_planes[1], .width = c.conv_planes[2],
+                   .filters = c.conv_filters, .kernel = c.conv_kernel};
+    }
     return Actors(s, c.share_parameters, c.agent_id, spec, init);
   }
 

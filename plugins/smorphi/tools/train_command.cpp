@@ -91,9 +91,10 @@ decpomdp::ppo::Actors starting_actors(const TrainOptions& o) {
 }
 
 // The hyperparameters of algorithm A: PPO's from --preset, VDN's and QMIX's the library's
-// defaults (--preset applies to PPO only); then the --set overrides. With --start-from, PPO
-// trains the start file's network as it is: its shape is taken from the file, and a --set
-// that changes it is refused.
+// defaults (--preset applies to PPO only); then the --set overrides, and an encoder
+// (conv_filters) reads the window's planes unless conv_planes says otherwise. With
+// --start-from, PPO trains the start file's network as it is: its shape is taken from the
+// file, and a --set that changes it is refused.
 template <class A>
 typename A::config_type training_config(const TrainOptions& o) {
   typename A::config_type config;
@@ -116,6 +117,10 @@ typename A::config_type training_config(const TrainOptions& o) {
     }
   }
   if constexpr (std::is_same_v<typename A::config_type, decpomdp::ppo::Config>) {
+    if (config.conv_filters > 0 && config.conv_planes.empty()) {  // the encoder reads the window's planes
+      const auto side = static_cast<std::size_t>(o.window);
+      config.conv_planes = {sm::window_planes, side, side};
+    }
     if (start) {
       const nlohmann::json file_network = decpomdp::reflect::to_json(decpomdp::ppo::with_network_of(config, *start));
       const std::string changed = decpomdp::train::first_difference(file_network, decpomdp::reflect::to_json(config));

@@ -89,6 +89,9 @@ enum class WindowCell : std::uint8_t {
   other_robot = 5,  ///< a module of another robot
 };
 
+/// @brief Planes of the window (one per WindowCell), the observation's first features.
+inline constexpr std::size_t window_planes = 6;
+
 /// @brief Settings of the observation model.
 struct ObservationOptions {
   int window = 6;                         ///< window side (at least 1)
@@ -160,7 +163,7 @@ class MapReconstruction {
     ObservationLayout l;
     l.window = static_cast<std::size_t>(options_.window);
     l.planes = 0;
-    l.shape = 6 * l.window * l.window;
+    l.shape = window_planes * l.window * l.window;
     l.positions = l.shape + state.map->shapes().size();
     const std::size_t others = options_.neighbours > 0 ? options_.neighbours : state.robots() - 1;
     l.shapes = l.positions + 2 + (options_.neighbours > 0 ? 3 : 2) * others;
