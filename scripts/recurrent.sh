@@ -20,6 +20,8 @@
 #   - paper-imitate-plans-large-reconfigure: both, the larger student and the weight;
 #   - paper-imitate-plans-conv: paper-imitate-plans-replay with a convolutional encoder of
 #     the window planes (16 kernels of 3 x 3 before the hidden layers, `--set conv_filters=16`);
+#   - paper-imitate-plans-chunk64: paper-imitate-plans-replay fitted on sequences of 64 steps
+#     instead of 16 (`--set recurrent_chunk=64`: backpropagation through time four times as far);
 #   - best-recurrent and best: the best recipe (the next-step plan and shared shapes added),
 #     PPO, GRU against feed-forward (PPO_SEEDS).
 # RECIPES picks some (default: paper-recurrent paper paper-imitate-recurrent).
@@ -65,6 +67,7 @@ for size in "${sizes[@]}"; do
       paper-imitate-plans-replay) flags=("${plans[@]}" --set recurrent=64) ;;
       paper-imitate-plans-large) flags=("${plans[@]}" "${wide[@]}") ;;
       paper-imitate-plans-conv) flags=("${plans[@]}" --set recurrent=64 --set conv_filters=16) ;;
+      paper-imitate-plans-chunk64) flags=("${plans[@]}" --set recurrent=64 --set recurrent_chunk=64) ;;
       paper-imitate-plans-reconfigure) flags=("${plans[@]}" --set recurrent=64 --imitate-reconfigure-weight 4) ;;
       paper-imitate-plans-large-reconfigure) flags=("${plans[@]}" "${wide[@]}" --imitate-reconfigure-weight 4) ;;
       best-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes --set recurrent=64) ;;

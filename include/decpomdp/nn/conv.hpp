@@ -97,6 +97,33 @@ struct ConvSpec {
                   .kernel = j.at("kernel").get<std::size_t>()};
 }
 
+namespace detail {
+
+// Calls run(j, at, column, row) for every kernel row of every patch of a batch of n samples:
+// the kernel's k values from row `at` of column j of the planes are the rows `row` to
+// `row + k - 1` of the patches' column `column`.
+template <class Run>
+void for_each_kernel_row(const ConvSpec& c, Eigen::Index n, Run&& run) {
+  const auto k = static_cast<Eigen::Index>(c.kernel);
+  const auto h = static_cast<Eigen::Index>(c.height);
+  const auto w = static_cast<Eigen::Index>(c.width);
+  const auto oh = static_cast<Eigen::Index>(c.out_height());
+  const auto ow = static_cast<Eigen::Index>(c.out_width());
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index oy = 0; oy < oh; ++oy) {
+      for (Eigen::Index ox = 0; ox < ow; ++ox) {
+        const Eigen::Index column = (j * oh + oy) * ow + ox;
+        Eigen::Index row = 0;
+        for (Eigen::Index ch = 0; ch < static_cast<Eigen::Index>(c.channels); ++ch) {
+          for (Eigen::Index ky = 0; ky < k; ++ky, row += k) run(j, (ch * h + oy + ky) * w + ox, column, row);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace detail
+
 /// @brief Gathers the patches of a batch: column `j * positions() + p` holds the planes'
 /// values under output position p of sample j, row `(c * kernel + ky) * kernel + kx`.
 /// @tparam Scalar float or double.
@@ -107,24 +134,9 @@ template <class Scalar>
 void gather_patches(const ConvSpec& c, const Eigen::Ref<const Matrix<Scalar>>& planes,
                     Eigen::Ref<Matrix<Scalar>> patches) {
   const auto k = static_cast<Eigen::Index>(c.kernel);
-  const auto h = static_cast<Eigen::Index>(c.height);
-  const auto w = static_cast<Eigen::Index>(c.width);
-  const auto oh = static_cast<Eigen::Index>(c.out_height());
-  const auto ow = static_cast<Eigen::Index>(c.out_width());
-  for (Eigen::Index j = 0; j < planes.cols(); ++j) {
-    const Scalar* x = planes.col(j).data();
-    for (Eigen::Index oy = 0; oy < oh; ++oy) {
-      for (Eigen::Index ox = 0; ox < ow; ++ox) {
-        Scalar* out = patches.col((j * oh + oy) * ow + ox).data();
-        for (Eigen::Index ch = 0; ch < static_cast<Eigen::Index>(c.channels); ++ch) {
-          for (Eigen::Index ky = 0; ky < k; ++ky) {
-            const Scalar* row = x + (ch * h + oy + ky) * w + ox;
-            for (Eigen::Index kx = 0; kx < k; ++kx) *out++ = row[kx];
-          }
-        }
-      }
-    }
-  }
+  detail::for_each_kernel_row(c, planes.cols(), [&](Eigen::Index j, Eigen::Index at, Eigen::Index col, Eigen::Index r) {
+    patches.col(col).segment(r, k) = planes.col(j).segment(at, k);
+  });
 }
 
 /// @brief The adjoint of gather_patches(): adds each patch gradient back onto the planes it
@@ -137,24 +149,9 @@ template <class Scalar>
 void scatter_patches(const ConvSpec& c, const Eigen::Ref<const Matrix<Scalar>>& patches,
                      Eigen::Ref<Matrix<Scalar>> planes) {
   const auto k = static_cast<Eigen::Index>(c.kernel);
-  const auto h = static_cast<Eigen::Index>(c.height);
-  const auto w = static_cast<Eigen::Index>(c.width);
-  const auto oh = static_cast<Eigen::Index>(c.out_height());
-  const auto ow = static_cast<Eigen::Index>(c.out_width());
-  for (Eigen::Index j = 0; j < planes.cols(); ++j) {
-    Scalar* x = planes.col(j).data();
-    for (Eigen::Index oy = 0; oy < oh; ++oy) {
-      for (Eigen::Index ox = 0; ox < ow; ++ox) {
-        const Scalar* in = patches.col((j * oh + oy) * ow + ox).data();
-        for (Eigen::Index ch = 0; ch < static_cast<Eigen::Index>(c.channels); ++ch) {
-          for (Eigen::Index ky = 0; ky < k; ++ky) {
-            Scalar* row = x + (ch * h + oy + ky) * w + ox;
-            for (Eigen::Index kx = 0; kx < k; ++kx) row[kx] += *in++;
-          }
-        }
-      }
-    }
-  }
+  detail::for_each_kernel_row(c, planes.cols(), [&](Eigen::Index j, Eigen::Index at, Eigen::Index col, Eigen::Index r) {
+    planes.col(j).segment(at, k) += patches.col(col).segment(r, k);
+  });
 }
 
 }  // namespace decpomdp::nn
