@@ -2,7 +2,7 @@
 // step (forward, masked log-softmax, -mean(advantage * log p(action)), backward, Adam).
 //
 //   nn_bench [--in 256] [--hidden 128,128] [--out 5] [--batch 128] [--activation tanh]
-//            [--layer-norm] [--seconds 0.4] [--repeats 5]
+//            [--layer-norm] [--conv C,H,W,F] [--seconds 0.4] [--repeats 5]
 //
 // Prints one JSON object: forward_samples_per_s and train_samples_per_s (medians over the
 // repeats), the GFLOP/s they amount to, and gemm_gflop_per_s, the machine's single-thread
@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -53,7 +54,7 @@ double median_rate(F&& step, double seconds, int repeats) {
 int main(int argc, char** argv) {
   CLI::App app{"MLP forward and training-step throughput on one thread"};
   std::size_t inputs = 256, outputs = 5, batch = 128;
-  std::string hidden_text = "128,128", activation_text = "tanh";
+  std::string hidden_text = "128,128", activation_text = "tanh", conv_text;
   bool layer_norm = false;
   double seconds = 0.4;
   int repeats = 5;
@@ -63,6 +64,8 @@ int main(int argc, char** argv) {
   app.add_option("--batch", batch, "samples per pass")->check(CLI::PositiveNumber);
   app.add_option("--activation", activation_text, "tanh, relu or identity");
   app.add_flag("--layer-norm", layer_norm, "LayerNorm on the inputs");
+  app.add_option("--conv", conv_text,
+                 "a convolutional encoder (3 x 3 kernels) of the input's first planes: CHANNELS,HEIGHT,WIDTH,FILTERS");
   app.add_option("--seconds", seconds, "seconds per measurement")->check(CLI::PositiveNumber);
   app.add_option("--repeats", repeats, "measurements (the median is reported)")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
@@ -75,6 +78,14 @@ int main(int argc, char** argv) {
     spec.outputs = outputs;
     spec.input_norm = layer_norm;
     spec.output_gain = 0.01;
+    if (!conv_text.empty()) {
+      std::vector<std::size_t> conv;
+      decpomdp::reflect::parse_value("conv", conv_text, conv);
+      if (conv.size() != 4) {
+        throw std::invalid_argument("--conv: expected CHANNELS,HEIGHT,WIDTH,FILTERS, got " + conv_text);
+      }
+      spec.conv = {.channels = conv[0], .height = conv[1], .width = conv[2], .filters = conv[3], .kernel = 3};
+    }
     spec.validate();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "nn_bench: %s\n", e.what());
@@ -123,13 +134,16 @@ int main(int argc, char** argv) {
   const double forward_rate = median_rate(forward_step, seconds, repeats) * static_cast<double>(batch);
   const double train_rate = median_rate(train_step, seconds, repeats) * static_cast<double>(batch);
 
-  // FLOPs per sample: 2 per weight forward; backward adds 2 per weight for the weight
-  // gradient and 2 per weight above the first layer for the input gradient.
-  double forward_flops = 0.0, backward_flops = 0.0;
+  // FLOPs per sample: 2 per weight forward (an encoder's kernels once per position); backward
+  // adds 2 per weight for the weight gradient and 2 per weight for the input gradient, except
+  // at the bottom of the network without a LayerNorm beneath it.
+  const double kernel_weights = static_cast<double>(spec.conv.filters * spec.conv.patch() * spec.conv.positions());
+  double forward_flops = 2.0 * kernel_weights;
+  double backward_flops = (layer_norm ? 4.0 : 2.0) * kernel_weights;
   for (std::size_t l = 0; l < spec.layer_count(); ++l) {
     const double w = static_cast<double>(spec.layer_inputs(l) * spec.layer_outputs(l));
     forward_flops += 2.0 * w;
-    backward_flops += (l == 0 && !layer_norm ? 2.0 : 4.0) * w;
+    backward_flops += (l == 0 && !layer_norm && !spec.conv.enabled() ? 2.0 : 4.0) * w;
   }
 
   const Eigen::Index g = 512;
@@ -144,6 +158,7 @@ int main(int argc, char** argv) {
       {"batch", batch},
       {"activation", std::string(nn::to_string(spec.activation))},
       {"layer_norm", layer_norm},
+      {"conv", spec.conv.enabled() ? nn::conv_to_json(spec.conv) : nlohmann::json()},
       {"threads", 1},
       {"forward_samples_per_s", forward_rate},
       {"train_samples_per_s", train_rate},

@@ -11,6 +11,7 @@
 /// gathered patches of the whole batch computes it, so it costs one gemm like a layer.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <stdexcept>
 #include <string>
@@ -135,7 +136,7 @@ void gather_patches(const ConvSpec& c, const Eigen::Ref<const Matrix<Scalar>>& p
                     Eigen::Ref<Matrix<Scalar>> patches) {
   const auto k = static_cast<Eigen::Index>(c.kernel);
   detail::for_each_kernel_row(c, planes.cols(), [&](Eigen::Index j, Eigen::Index at, Eigen::Index col, Eigen::Index r) {
-    patches.col(col).segment(r, k) = planes.col(j).segment(at, k);
+    std::copy_n(planes.col(j).data() + at, k, patches.col(col).data() + r);
   });
 }
 
@@ -150,7 +151,9 @@ void scatter_patches(const ConvSpec& c, const Eigen::Ref<const Matrix<Scalar>>& 
                      Eigen::Ref<Matrix<Scalar>> planes) {
   const auto k = static_cast<Eigen::Index>(c.kernel);
   detail::for_each_kernel_row(c, planes.cols(), [&](Eigen::Index j, Eigen::Index at, Eigen::Index col, Eigen::Index r) {
-    planes.col(j).segment(at, k) += patches.col(col).segment(r, k);
+    const Scalar* from = patches.col(col).data() + r;
+    Scalar* to = planes.col(j).data() + at;
+    for (Eigen::Index i = 0; i < k; ++i) to[i] += from[i];
   });
 }
 
