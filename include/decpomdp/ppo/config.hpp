@@ -101,7 +101,8 @@ BOOST_HANA_ADAPT_STRUCT(decpomdp::ppo::Config, num_envs, batch_size, minibatch_s
                         critic_learning_rate, adam_epsilon, gamma, gae_lambda, clip, value_clip, value_coef,
                         entropy_coef, max_grad_norm, huber_delta, target_kl, normalize_advantages,
                         value_normalization, hidden_sizes, activation, input_norm, share_parameters, agent_id,
-                        critic_observation, policy_gain, actor_warmup, recurrent, recurrent_chunk, critic_recurrent, conv_filters, conv_kernel, conv_planes);
+                        critic_observation, policy_gain, actor_warmup, recurrent, recurrent_chunk, critic_recurrent,
+                        conv_filters, conv_kernel, conv_planes);
 /// @endcond
 
 namespace decpomdp::ppo {
