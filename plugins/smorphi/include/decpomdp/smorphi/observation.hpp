@@ -90,7 +90,7 @@ enum class WindowCell : std::uint8_t {
 };
 
 /// @brief Planes of the window (one per WindowCell), the observation's first features.
-inline constexpr std::size_t window_planes = 6;
+inline constexpr std::size_t window_planes = static_cast<std::size_t>(WindowCell::other_robot) + 1;
 
 /// @brief Settings of the observation model.
 struct ObservationOptions {
