@@ -89,7 +89,7 @@ if(TARGET smorphi)
   # A --mix run trains the team-invariant observation on generated maps, by DAgger, by PPO
   # with a critic that takes any team (ippo), or both.
   set(_mix train --generated --imitate 1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad)
-  foreach(_bad IN ITEMS "--mix;13:2,16:3;--steps;0;needs the team-invariant observation: give --neighbours K"
+  foreach(_bad IN ITEMS "--mix;13:2,16:3;--steps;0;teams of several sizes need the team-invariant observation: give --neighbours K"
                         "--mix;13:2,16:3;--neighbours;2;--algo;vdn;PPO across teams \\(--steps N\\) works with ippo, not vdn"
                         "--mix;13:2,16:3;--neighbours;2;--algo;mappo;PPO::add_team: mappo's critic input has 1026 values for a team of 2 and 1553 for the learner's team of 3: this critic cannot take teams of several sizes \\(ippo's can\\)"
                         "--mix;13:2,16:3;--agents;2;the run's own setting is the largest team, 16:3 \\(leave --size and --agents out or give those\\)"

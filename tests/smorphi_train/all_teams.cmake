@@ -39,6 +39,21 @@ if(_rc EQUAL 0 OR NOT _err MATCHES "trained with --agents 2, not 3")
   message(FATAL_ERROR "a policy of the paper's observation took another team (${_rc}): ${_err}")
 endif()
 
+# A mix of one team over several map sizes keeps the paper's observation (no --neighbours):
+# its policy plays that team on either size and refuses another team.
+run(train --generated --mix 13:3,16:3 --mask --imitate 1 --imitate-episodes 2 --steps 0 --seed 1 --threads 2 --quiet
+  --out ${WORK}/sizes)
+run(eval --generated 13:1:1 --policy ${WORK}/sizes/policy.ckpt --episodes 1 --seed 1 --json --max-steps 50)
+string(JSON _agents GET "${_out}" agents)
+if(NOT _agents EQUAL 3)
+  message(FATAL_ERROR "the mix of one team over two sizes did not play its team of 3 on 13x13: ${_out}")
+endif()
+execute_process(COMMAND ${SMORPHI} eval --generated 13:1:1 --agents 2 --policy ${WORK}/sizes/policy.ckpt
+  --episodes 1 --seed 1 ERROR_VARIABLE _err RESULT_VARIABLE _rc)
+if(_rc EQUAL 0 OR NOT _err MATCHES "trained with --agents 3, not 2")
+  message(FATAL_ERROR "the paper's observation of a mix over sizes took another team (${_rc}): ${_err}")
+endif()
+
 # PPO across the teams (ippo: a critic that takes any team), starting from the DAgger
 # policy: iterations take the settings in turn, the run's own first (progress.csv's team).
 run(train --generated --mix 13:2,16:3 --neighbours 2 --mask --algo ippo --start-from ${WORK}/mix/policy.ckpt

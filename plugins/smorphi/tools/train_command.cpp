@@ -232,7 +232,11 @@ void check_mix(const TrainOptions& o) {
   if (!o.generated) refuse("trains on generated maps: give --generated");
   if (o.imitate == 0 && o.steps == 0)
     refuse("has nothing to train: give --imitate ROUNDS, a PPO budget --steps N, or both");
-  if (o.neighbours == 0) refuse("needs the team-invariant observation: give --neighbours K");
+  const std::vector<TeamSetting> mix = parse_mix(o.mix);
+  const bool one_team_size = std::all_of(mix.begin(), mix.end(), [&](const TeamSetting& s) { return s.robots == mix.front().robots; });
+  // The paper's layout has a slot per other robot, so only a mix of one team size can keep it.
+  if (o.neighbours == 0 && !one_team_size)
+    refuse("teams of several sizes need the team-invariant observation: give --neighbours K");
   if (!o.fixed_shapes.empty()) refuse("takes reconfigurable robots only (--fixed-shapes names one shape per robot)");
   if (!o.resume.empty() && o.steps == 0) refuse("DAgger alone cannot be resumed (it holds no PPO state to continue)");
 }
@@ -555,7 +559,7 @@ void add_train_command(CLI::App& app) {
   c->add_option(
       "--mix", o->mix,
       "Train over generated maps of several settings, SIZE:ROBOTS,... (e.g. 13:2,16:3,18:4,20:5): one "
-      "policy for every team (needs --generated and --neighbours; DAgger rounds mix the settings, PPO "
+      "policy for every team (needs --generated, and --neighbours where the teams differ; DAgger rounds mix the settings, PPO "
       "iterations (ippo) take them in turn; the run's own setting, for its evaluations, is the largest team)");
   c->add_option("--start-from", o->start_from,
                 "Start PPO from this policy file's actors (trained in the same world; PPO trains the file's network "
