@@ -3,8 +3,8 @@
 # *paper* recipe of DAgger from the team's plans (48 bounded rounds of 64 episodes, a GRU of
 # 64 fitted on sequences of 64 steps) with the episodes of every round spread over generated
 # maps of the size and of every smaller size of the paper's Table III, the size's team on
-# each (`--mix 13:3,16:3` at 16x16). The paper's observation does not depend on the map's
-# size, so one network takes them all. Seeds 1 to SEEDS (default 5) train THREADS at a time
+# each (`--mix 13:3,16:3` at 16x16). The paper's observation has the same layout on every
+# map size, so one network takes them all. Seeds 1 to SEEDS (default 5) train THREADS at a time
 # (default 2), one thread each; a seed whose policy.ckpt exists is kept.
 #
 # Then the seeds' policies and the greedy planner (which knows the whole map) play the

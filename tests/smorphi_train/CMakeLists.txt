@@ -86,8 +86,8 @@ if(TARGET smorphi)
   add_test(NAME smorphi:all_teams
     COMMAND ${CMAKE_COMMAND} -DSMORPHI=${_smorphi} -DPOLICIES=${PROJECT_SOURCE_DIR}/plugins/smorphi/policies
       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/all_teams -P ${CMAKE_CURRENT_SOURCE_DIR}/all_teams.cmake)
-  # A --mix run trains the team-invariant observation on generated maps, by DAgger, by PPO
-  # with a critic that takes any team (ippo), or both.
+  # A --mix run trains on generated maps (teams of several sizes in the team-invariant
+  # observation), by DAgger, by PPO with a critic that takes any team (ippo), or both.
   set(_mix train --generated --imitate 1 --out ${CMAKE_CURRENT_BINARY_DIR}/bad)
   foreach(_bad IN ITEMS "--mix;13:2,16:3;--steps;0;teams of several sizes need the team-invariant observation: give --neighbours K"
                         "--mix;13:2,16:3;--neighbours;2;--algo;vdn;PPO across teams \\(--steps N\\) works with ippo, not vdn"

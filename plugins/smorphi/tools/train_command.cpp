@@ -233,9 +233,9 @@ void check_mix(const TrainOptions& o) {
   if (o.imitate == 0 && o.steps == 0)
     refuse("has nothing to train: give --imitate ROUNDS, a PPO budget --steps N, or both");
   const std::vector<TeamSetting> mix = parse_mix(o.mix);
-  const bool one_team_size = std::all_of(mix.begin(), mix.end(), [&](const TeamSetting& s) { return s.robots == mix.front().robots; });
+  const auto same_team = [&](const TeamSetting& s) { return s.robots == mix.front().robots; };
   // The paper's layout has a slot per other robot, so only a mix of one team size can keep it.
-  if (o.neighbours == 0 && !one_team_size)
+  if (o.neighbours == 0 && !std::all_of(mix.begin(), mix.end(), same_team))
     refuse("teams of several sizes need the team-invariant observation: give --neighbours K");
   if (!o.fixed_shapes.empty()) refuse("takes reconfigurable robots only (--fixed-shapes names one shape per robot)");
   if (!o.resume.empty() && o.steps == 0) refuse("DAgger alone cannot be resumed (it holds no PPO state to continue)");
