@@ -22,6 +22,7 @@
 #     the window planes (16 kernels of 3 x 3 before the hidden layers, `--set conv_filters=16`);
 #   - paper-imitate-plans-chunk64: paper-imitate-plans-replay fitted on sequences of 64 steps
 #     instead of 16 (`--set recurrent_chunk=64`: backpropagation through time four times as far);
+#   - paper-imitate-plans-large-chunk64: both, the larger student and sequences of 64 steps;
 #   - best-recurrent and best: the best recipe (the next-step plan and shared shapes added),
 #     PPO, GRU against feed-forward (PPO_SEEDS).
 # RECIPES picks some (default: paper-recurrent paper paper-imitate-recurrent).
@@ -68,6 +69,7 @@ for size in "${sizes[@]}"; do
       paper-imitate-plans-large) flags=("${plans[@]}" "${wide[@]}") ;;
       paper-imitate-plans-conv) flags=("${plans[@]}" --set recurrent=64 --set conv_filters=16) ;;
       paper-imitate-plans-chunk64) flags=("${plans[@]}" --set recurrent=64 --set recurrent_chunk=64) ;;
+      paper-imitate-plans-large-chunk64) flags=("${plans[@]}" "${wide[@]}" --set recurrent_chunk=64) ;;
       paper-imitate-plans-reconfigure) flags=("${plans[@]}" --set recurrent=64 --imitate-reconfigure-weight 4) ;;
       paper-imitate-plans-large-reconfigure) flags=("${plans[@]}" "${wide[@]}" --imitate-reconfigure-weight 4) ;;
       best-recurrent) flags=(--seeds "$ppo_seeds" --steps "$steps" --next-step --share-shapes --set recurrent=64) ;;
