@@ -228,6 +228,36 @@ TEST_CASE("DAgger with replay fits each round on as many samples as the newest r
   }
 }
 
+TEST_CASE("DAgger in stages gives each world in turn its share of the rounds", "[smorphi][imitation]") {
+  const auto w = worlds();
+  decpomdp::ThreadPool pool(2);
+  auto run = [&](const std::vector<sm::World>& on, std::size_t rounds, sm::DaggerOptions::Schedule schedule) {
+    ppo::Actors student = fresh_student(w.front());
+    sm::DaggerOptions options;
+    options.rounds = rounds;
+    options.episodes = 2;
+    options.schedule = schedule;
+    std::vector<sm::DaggerReport> reports;
+    sm::dagger(on, student, options, 3, pool, [&](const sm::DaggerReport& r) { reports.push_back(r); });
+    return reports;
+  };
+  auto same_round = [](const sm::DaggerReport& a, const sm::DaggerReport& b) {
+    return a.samples == b.samples && a.mean_steps == b.mean_steps && a.fit.loss == b.fit.loss;
+  };
+  const auto stages = sm::DaggerOptions::Schedule::stages;
+  const auto interleaved = sm::DaggerOptions::Schedule::interleaved;
+  const std::vector<sm::World> first{w[0]}, second{w[1]}, first_twice{w[0], w[0]};
+  const auto staged = run(w, 2, stages);
+  REQUIRE(staged.size() == 2);
+  // Round 0 plays the first world alone, round 1 the second.
+  CHECK(same_round(staged[0], run(first, 1, interleaved)[0]));
+  CHECK_FALSE(same_round(staged[0], run(w, 1, interleaved)[0]));
+  CHECK(same_round(run(std::vector<sm::World>{w[1], w[0]}, 2, stages)[0], run(second, 1, interleaved)[0]));
+  const auto first_only = run(first_twice, 2, stages);
+  CHECK(same_round(staged[0], first_only[0]));
+  CHECK_FALSE(same_round(staged[1], first_only[1]));
+}
+
 TEST_CASE("A reconfiguration weight teaches the teacher's reconfigurations better", "[smorphi][imitation]") {
   const auto w = worlds();
   decpomdp::ThreadPool pool(2);

@@ -40,9 +40,15 @@ if(_rc EQUAL 0 OR NOT _err MATCHES "trained with --agents 2, not 3")
 endif()
 
 # A mix of one team over several map sizes keeps the paper's observation (no --neighbours):
-# its policy plays that team on either size and refuses another team.
-run(train --generated --mix 13:3,16:3 --mask --imitate 1 --imitate-episodes 2 --steps 0 --seed 1 --threads 2 --quiet
-  --out ${WORK}/sizes)
+# its policy plays that team on either size and refuses another team. In stages (a
+# curriculum: a round on 13x13 maps, then one on 16x16), which config.json records.
+run(train --generated --mix 13:3,16:3 --mix-schedule stages --mask --imitate 2 --imitate-episodes 2 --steps 0 --seed 1
+  --threads 2 --quiet --out ${WORK}/sizes)
+file(READ ${WORK}/sizes/config.json _config)
+string(JSON _schedule GET "${_config}" smorphi mix_schedule)
+if(NOT _schedule STREQUAL "stages")
+  message(FATAL_ERROR "config.json does not record the mix's schedule: '${_schedule}'")
+endif()
 run(eval --generated 13:1:1 --policy ${WORK}/sizes/policy.ckpt --episodes 1 --seed 1 --json --max-steps 50)
 string(JSON _agents GET "${_out}" agents)
 if(NOT _agents EQUAL 3)
@@ -75,4 +81,10 @@ function(expect_refused why)
   endif()
 endfunction()
 expect_refused("this critic cannot take teams of several sizes" --algo mappo)
+expect_refused("--mix-schedule stages orders DAgger rounds only" --algo ippo --mix-schedule stages)
+execute_process(COMMAND ${SMORPHI} train --generated --size 13 --mix-schedule stages --imitate 1 --steps 0 --seed 1
+  --quiet --out ${WORK}/refused ERROR_VARIABLE _err RESULT_VARIABLE _rc)
+if(_rc EQUAL 0 OR NOT _err MATCHES "--mix-schedule orders the settings of --mix")
+  message(FATAL_ERROR "--mix-schedule without --mix was not refused (${_rc}): ${_err}")
+endif()
 expect_refused("was trained in another world [(]/window: 6 before, 5 now[)]" --algo ippo --window 5)

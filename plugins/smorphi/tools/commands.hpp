@@ -165,6 +165,7 @@ struct TrainOptions : WorldFlags {
   std::size_t imitate_replay = 0;     ///< rounds' worth of samples per epoch (0: all rounds' samples)
   double imitate_reconfigure_weight = 1.0;  ///< weight of the reconfiguration labels in each fit
   std::string mix;                    ///< `--mix SIZE:ROBOTS,...`: one policy trained over generated maps of several settings
+  std::string mix_schedule = "interleaved";  ///< how DAgger rounds use the --mix settings: interleaved or stages
   std::string start_from;             ///< `--start-from POLICY`: PPO starts from this policy file's actors
   std::string out;
   std::string resume;  ///< run folder or checkpoint to continue

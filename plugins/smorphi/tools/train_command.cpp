@@ -1,7 +1,8 @@
 // smorphi train [--map FILE | --size 13|16|18|20 [--generated]] [--agents N] [--algo mappo|ippo|vdn|qmix]
 //               [--preset NAME] [--set FIELD=VALUE]... [--steps N] [--threads T] [--seed S]
 //               [world flags] [--imitate ROUNDS [--imitate-episodes E] [--imitate-epochs K] [--imitate-replay R]
-//               [--imitate-reconfigure-weight W] | --start-from POLICY] [--mix SIZE:ROBOTS,...] [--time-limit S]
+//               [--imitate-reconfigure-weight W] | --start-from POLICY] [--mix SIZE:ROBOTS,...
+//               [--mix-schedule interleaved|stages]] [--time-limit S]
 //               --out DIR [--resume DIR | --overwrite]
 //
 // Trains on the training maps of a size (one world per map, repeated over the workers;
@@ -12,8 +13,9 @@
 // round) and PPO starts from them (--set actor_warmup=K holds the actor while the critic
 // learns its values for K iterations); with --start-from, PPO starts from a policy file and
 // trains its network as it is. With --mix, one policy of the team-invariant observation
-// trains on generated maps of several settings (DAgger rounds mix them, PPO iterations take
-// them in turn). Writes the trainer's files (config.json with a "smorphi" section added,
+// trains on generated maps of several settings (DAgger rounds mix them or, with
+// --mix-schedule stages, take them in turn, smallest first for a curriculum; PPO iterations
+// take them in turn). Writes the trainer's files (config.json with a "smorphi" section added,
 // progress.csv, timing.csv, summary.json, checkpoints/, policy.ckpt = the last policy, which
 // records the world options) plus policy-best.ckpt (the best evaluation: highest
 // coverage with sampled actions, then return; a greedy policy often loops in place where a
@@ -163,6 +165,7 @@ nlohmann::json world_section(const TrainOptions& o) {
     if (o.imitate_reconfigure_weight != 1.0) s["imitation"]["reconfigure_weight"] = o.imitate_reconfigure_weight;
   }
   if (!o.mix.empty()) s["mix"] = o.mix;  // absent: one setting, as in older runs
+  if (o.mix_schedule != TrainOptions{}.mix_schedule) s["mix_schedule"] = o.mix_schedule;  // absent: interleaved
   if (!o.start_from.empty()) s["start_from"] = o.start_from;
   s["time_limit"] = o.time_limit;
   return s;
@@ -185,6 +188,7 @@ void imitate(const TrainOptions& o, const std::vector<sm::World>& worlds, Traine
   dagger.replay = o.imitate_replay;
   dagger.reconfigure_weight = o.imitate_reconfigure_weight;
   dagger.teacher_kind = o.teacher == "plans" ? sm::TeacherKind::plans : sm::TeacherKind::greedy;
+  if (o.mix_schedule == "stages") dagger.schedule = sm::DaggerOptions::Schedule::stages;
   dagger.fit.sequence_length = trainer.config().recurrent_chunk;  // a recurrent student learns from sequences as PPO does
   decpomdp::ThreadPool pool(o.threads);
   trainer.prepare_output();
@@ -239,6 +243,8 @@ void check_mix(const TrainOptions& o) {
     refuse("teams of several sizes need the team-invariant observation: give --neighbours K");
   if (!o.fixed_shapes.empty()) refuse("takes reconfigurable robots only (--fixed-shapes names one shape per robot)");
   if (!o.resume.empty() && o.steps == 0) refuse("DAgger alone cannot be resumed (it holds no PPO state to continue)");
+  if (o.mix_schedule == "stages" && (o.imitate == 0 || o.steps > 0))
+    throw UsageError("--mix-schedule stages orders DAgger rounds only: give --imitate ROUNDS and --steps 0");
 }
 
 // The training worlds of the other settings of --mix, each replicated over the workers.
@@ -309,7 +315,11 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
     throw UsageError(std::string(o.teacher != "greedy" ? "--teacher labels" : "--imitate-reconfigure-weight weighs") +
                      " DAgger rounds: give --imitate ROUNDS");
   }
-  if (!o.mix.empty()) check_mix(o);
+  if (!o.mix.empty()) {
+    check_mix(o);
+  } else if (o.mix_schedule != TrainOptions{}.mix_schedule) {
+    throw UsageError("--mix-schedule orders the settings of --mix: give --mix SIZE:ROBOTS,...");
+  }
   std::vector<sm::World> evaluation_worlds;
   for (const fs::path& p : validation_maps(o)) {
     evaluation_worlds.push_back(sm::make_world(analysed(p, o.shapes), world_config(o)));
@@ -561,6 +571,11 @@ void add_train_command(CLI::App& app) {
       "Train over generated maps of several settings, SIZE:ROBOTS,... (e.g. 13:2,16:3,18:4,20:5): one "
       "policy for every team (needs --generated, and --neighbours where the teams differ; DAgger rounds mix the settings, PPO "
       "iterations (ippo) take them in turn; the run's own setting, for its evaluations, is the largest team)");
+  c->add_option("--mix-schedule", o->mix_schedule,
+                "How DAgger rounds use the --mix settings: interleaved (every round mixes them) or stages (each in "
+                "turn, in the order given, an equal share of the rounds: a curriculum, smallest first)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"interleaved", "stages"}));
   c->add_option("--start-from", o->start_from,
                 "Start PPO from this policy file's actors (trained in the same world; PPO trains the file's network "
                 "as it is)")

@@ -240,6 +240,12 @@ struct DaggerOptions {
   /// they are a few in a hundred labels, and a team that misses one at a slit or a shaft
   /// stays in its room. Overrides fit.label_weights unless 1.
   double reconfigure_weight = 1.0;
+  /// How the rounds use several worlds: `interleaved` plays episode e of every round on world
+  /// `e % worlds.size()`; `stages` gives the worlds in turn an equal share of the rounds (round
+  /// k on world `k * worlds.size() / rounds`), a curriculum when they grow. The samples of
+  /// every round stay in the fits either way.
+  enum class Schedule { interleaved, stages };
+  Schedule schedule = Schedule::interleaved;  ///< see Schedule
 };
 
 /// @brief One round's report.
@@ -272,7 +278,9 @@ void dagger(const std::vector<BasicWorld<Reward>>& worlds, ppo::Actors& student,
     DaggerReport report;
     report.round = k;
     report.teacher_share = std::ldexp(1.0, -static_cast<int>(k));
-    DemonstrationRound round = demonstrate(worlds, options.teacher, k == 0 ? nullptr : &student,
+    std::vector<BasicWorld<Reward>> stage;
+    if (options.schedule == DaggerOptions::Schedule::stages) stage = {worlds[k * worlds.size() / options.rounds]};
+    DemonstrationRound round = demonstrate(stage.empty() ? worlds : stage, options.teacher, k == 0 ? nullptr : &student,
                                            report.teacher_share, options.episodes, root.child(k + 1).seed(), pool,
                                            student.spaces(), options.teacher_kind);
     all.append(round.demonstrations);
