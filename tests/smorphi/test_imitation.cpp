@@ -263,7 +263,7 @@ TEST_CASE("A reconfiguration weight teaches the teacher's reconfigurations bette
   decpomdp::ThreadPool pool(2);
   const decpomdp::train::Demonstrations shown =
       sm::demonstrate(w, {}, nullptr, 1.0, 8, 21, pool, ppo::spaces_of(w.front())).demonstrations;
-  // Share of the teacher's reconfigurations (actions 4 and up) that the student's most
+  // Share of the teacher's reconfigurations (actions from sm::first_reconfiguration) that the student's most
   // likely action repeats, after two rounds of DAgger with the given weight.
   auto reconfigurations_learnt = [&](double weight) {
     ppo::Actors student = fresh_student(w.front());
@@ -276,7 +276,7 @@ TEST_CASE("A reconfiguration weight teaches the teacher's reconfigurations bette
     decpomdp::Rng unused{0};
     std::size_t reconfigurations = 0, repeated = 0;
     for (std::size_t i = 0; i < shown.size(); ++i) {
-      if (shown.action(i) < 4) continue;
+      if (shown.action(i) < sm::first_reconfiguration) continue;
       ++reconfigurations;
       repeated += student.act_agent(shown.agent(i), shown.observation(i), shown.mask(i), unused, true, ws) ==
                   shown.action(i);

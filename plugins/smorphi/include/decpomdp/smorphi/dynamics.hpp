@@ -175,7 +175,7 @@ inline bool passes_first_check(const WorldState& state, std::size_t robot, const
   if (proposal.kind == Proposal::Kind::unavailable) return false;
   const MapData& map = *state.map;
   const bool reconfigures = proposal.kind == Proposal::Kind::reconfigure;
-  const Step step{reconfigures ? 4 : 0, proposal.to.shape, proposal.to.anchor, proposal.transition};
+  const Step step{reconfigures ? first_reconfiguration : 0, proposal.to.shape, proposal.to.anchor, proposal.transition};
   if (!step_allowed(WorldView{&state, robot}, state.poses[robot].anchor, step)) return false;
   const auto base = static_cast<std::int32_t>(map.grid().index(step.anchor));
   const std::int32_t* deltas = map.footprint_deltas(step.shape);

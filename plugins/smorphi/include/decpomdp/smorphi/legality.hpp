@@ -28,6 +28,10 @@ namespace decpomdp::smorphi {
 /// @brief The four moves, in action order: up (y-1), down (y+1), left (x-1), right (x+1).
 inline constexpr std::array<Cell, 4> move_offsets{{{0, -1}, {0, 1}, {-1, 0}, {1, 0}}};
 
+/// @brief The first reconfiguration action: the moves come first, and action
+/// `first_reconfiguration + k` takes the current shape's k-th transition.
+inline constexpr int first_reconfiguration = static_cast<int>(move_offsets.size());
+
 /// @brief What a view of the map must answer.
 ///
 /// Minimal complete definition: `fits(shape, anchor)`, whether a placement may be entered
@@ -41,13 +45,13 @@ concept MapView = requires(const V& v, std::size_t index, Cell anchor) {
 
 /// @brief Where one action of the placement graph leads.
 struct Step {
-  int action = 0;                ///< 0-3 a move, 4 + k the k-th transition of the shape
+  int action = 0;                ///< a move, or first_reconfiguration + k: the k-th transition of the shape
   std::size_t shape = 0;         ///< the shape after it
   Cell anchor;                   ///< the anchor after it
   std::size_t transition = 0;    ///< for a reconfiguration: the transition's index in the set
   /// @brief Whether the step is a reconfiguration.
-  /// @return action >= 4.
-  [[nodiscard]] bool reconfigures() const noexcept { return action >= 4; }
+  /// @return action >= first_reconfiguration.
+  [[nodiscard]] bool reconfigures() const noexcept { return action >= first_reconfiguration; }
 };
 
 /// @brief The legality check: whether a view allows a step from an anchor (a
@@ -65,7 +69,7 @@ template <MapView V>
 /// @param shapes The shape set.
 /// @param shape The current shape.
 /// @param anchor The current anchor.
-/// @param action 0-3 a move, 4 + k the current shape's k-th transition.
+/// @param action A move, or first_reconfiguration + k: the current shape's k-th transition.
 /// @param may_reconfigure false for a fixed-shape robot (every reconfiguration fails).
 /// @param view What blocks.
 /// @param step Receives the step when the action is allowed.
@@ -74,12 +78,12 @@ template <MapView V>
 [[nodiscard]] bool allowed(const ShapeSet& shapes, std::size_t shape, Cell anchor, int action, bool may_reconfigure,
                            const V& view, Step& step) {
   if (action < 0) return false;
-  if (action < 4) {
+  if (action < first_reconfiguration) {
     step = {action, shape, anchor + move_offsets[static_cast<std::size_t>(action)], 0};
     return step_allowed(view, anchor, step);
   }
   const auto& out = shapes.transitions_from(shape);
-  const auto slot = static_cast<std::size_t>(action - 4);
+  const auto slot = static_cast<std::size_t>(action - first_reconfiguration);
   if (!may_reconfigure || slot >= out.size()) return false;
   const Transition& t = shapes.transitions()[out[slot]];
   step = {action, t.to, anchor + t.anchor_shift, out[slot]};
@@ -96,7 +100,7 @@ template <MapView V>
 /// @param f Called with each allowed Step.
 template <MapView V, class F>
 void for_each_step(const ShapeSet& shapes, std::size_t shape, Cell anchor, bool may_reconfigure, const V& view, F&& f) {
-  const std::size_t actions = 4 + (may_reconfigure ? shapes.transitions_from(shape).size() : 0);
+  const std::size_t actions = move_offsets.size() + (may_reconfigure ? shapes.transitions_from(shape).size() : 0);
   Step step;
   for (std::size_t a = 0; a < actions; ++a) {
     if (allowed(shapes, shape, anchor, static_cast<int>(a), may_reconfigure, view, step)) f(step);

@@ -169,7 +169,7 @@ class MapReconstruction {
     l.shapes = l.positions + 2 + (options_.neighbours > 0 ? 3 : 2) * others;
     l.nearest = l.shapes + (options_.share_shapes ? others * state.map->shapes().size() : 0);
     l.next_step = l.nearest + 3;
-    l.size = l.next_step + (options_.next_step ? 4 + state.map->shapes().max_transitions_from() : 0);
+    l.size = l.next_step + (options_.next_step ? move_offsets.size() + state.map->shapes().max_transitions_from() : 0);
     return l;
   }
   /// @brief The global state layout in a world.
@@ -344,8 +344,8 @@ class MapReconstruction {
   /// steps out of the other's way, which can then reconfigure and leave.
   /// @param state The world (read only through what the robot knows).
   /// @param robot Robot index.
-  /// @return The action (0 up, 1 down, 2 left, 3 right, 4 + k the k-th reconfiguration of
-  /// the current shape), or nothing if no known uncovered cell can be reached.
+  /// @return The action (0 up, 1 down, 2 left, 3 right, first_reconfiguration + k the k-th
+  /// reconfiguration of the current shape), or nothing if no known uncovered cell can be reached.
   [[nodiscard]] std::optional<int> planned_action(const WorldState& state, std::size_t robot) const {
     const int action = options_.give_way ? ordered_plans(state)[robot] : plan_of(state, robot);
     if (action < 0) return std::nullopt;
@@ -627,7 +627,9 @@ class MapReconstruction {
       const auto [from_shape, from] = placement(search_.parent[static_cast<std::size_t>(v)]);
       const int action = search_.via[static_cast<std::size_t>(v)];
       const std::size_t t =
-          action < 4 ? 0 : map.shapes().transitions_from(from_shape)[static_cast<std::size_t>(action - 4)];
+          action < first_reconfiguration
+              ? 0
+              : map.shapes().transitions_from(from_shape)[static_cast<std::size_t>(action - first_reconfiguration)];
       for_entered_cell(map, from, Step{action, shape, anchor, t},
                        [&](std::size_t cell) { wanted_[cell] = want_epoch_; });
     }

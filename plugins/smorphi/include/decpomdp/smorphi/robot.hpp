@@ -54,7 +54,7 @@ struct RobotOptions {
 };
 
 /// @brief A Smorphi robot: 4 moves (0 up, 1 down, 2 left, 3 right) and one action per
-/// outgoing transition slot (action `4 + k` takes the current shape's k-th transition).
+/// outgoing transition slot (action `first_reconfiguration + k` takes the current shape's k-th transition).
 ///
 /// With the default O/I shape set that is the spec's 5 actions. A robot with a fixed shape
 /// has the same actions (so teams share one action space), but its reconfigure actions are
@@ -76,8 +76,10 @@ class Robot {
   }
 
   /// @brief Number of actions: 4 moves plus the reconfiguration slots.
-  /// @return `4 + shapes.max_transitions_from()`.
-  [[nodiscard]] std::size_t action_count() const noexcept { return 4 + map_->shapes().max_transitions_from(); }
+  /// @return The moves and `shapes.max_transitions_from()`.
+  [[nodiscard]] std::size_t action_count() const noexcept {
+    return move_offsets.size() + map_->shapes().max_transitions_from();
+  }
 
   /// @brief Whether the robot may reconfigure.
   /// @return false for a fixed-shape robot.
@@ -95,15 +97,15 @@ class Robot {
   /// @return The proposal.
   [[nodiscard]] Proposal propose(const Pose& pose, int action) const noexcept {
     Proposal p;
-    if (action >= 0 && action < 4) {
+    if (action >= 0 && action < first_reconfiguration) {
       p.kind = Proposal::Kind::move;
       p.to = {pose.anchor + move_offsets[static_cast<std::size_t>(action)], pose.shape};
       return p;
     }
     const auto& out = map_->shapes().transitions_from(pose.shape);
-    const auto slot = static_cast<std::size_t>(action - 4);
+    const auto slot = static_cast<std::size_t>(action - first_reconfiguration);
     p.to = pose;
-    if (fixed_ || action < 4 || slot >= out.size()) return p;  // unavailable: the robot stays
+    if (fixed_ || action < first_reconfiguration || slot >= out.size()) return p;  // unavailable: the robot stays
     const Transition& t = map_->shapes().transitions()[out[slot]];
     p.kind = Proposal::Kind::reconfigure;
     p.transition = out[slot];
