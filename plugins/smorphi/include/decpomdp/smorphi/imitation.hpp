@@ -240,12 +240,14 @@ struct DaggerOptions {
   /// they are a few in a hundred labels, and a team that misses one at a slit or a shaft
   /// stays in its room. Overrides fit.label_weights unless 1.
   double reconfigure_weight = 1.0;
-  /// How the rounds use several worlds: `interleaved` plays episode e of every round on world
-  /// `e % worlds.size()`; `stages` gives the worlds in turn an equal share of the rounds (round
-  /// k on world `k * worlds.size() / rounds`), a curriculum when they grow. The samples of
-  /// every round stay in the fits either way.
-  enum class Schedule { interleaved, stages };
-  Schedule schedule = Schedule::interleaved;  ///< see Schedule
+  /// @brief How the rounds use several worlds.
+  enum class Schedule : std::uint8_t {
+    interleaved,  ///< every round plays episode e on world `e % worlds.size()`
+    stages,       ///< the worlds in turn, an equal share of the rounds each (round k on world
+                  ///< `k * worlds.size() / rounds`): a curriculum when they grow
+  };
+  /// How the rounds use several worlds (the samples of every round stay in the fits either way).
+  Schedule schedule = Schedule::interleaved;
 };
 
 /// @brief One round's report.
