@@ -44,8 +44,8 @@ for size in "${sizes[@]}"; do
   for seed in $(seq 1 "$seeds"); do
     [[ -f $dir/seed-$seed/policy.ckpt ]] && continue
     while (($(jobs -rp | wc -l) >= threads)); do wait -n; done
-    "$smorphi" train --size "$size" --agents "$agents" --generated --mask --mix "$mix" --mix-schedule "$schedule" --algo mappo --steps 0 \
-      --imitate 48 --imitate-episodes 64 --imitate-replay 8 --teacher plans --set recurrent=64 \
+    "$smorphi" train --size "$size" --agents "$agents" --generated --mask --mix "$mix" --mix-schedule "$schedule" \
+      --algo mappo --steps 0 --imitate 48 --imitate-episodes 64 --imitate-replay 8 --teacher plans --set recurrent=64 \
       --set recurrent_chunk=64 --seed "$seed" --threads 1 --quiet --out "$dir/seed-$seed" --overwrite \
       > "$dir/seed-$seed.log" 2>&1 &
   done
