@@ -102,6 +102,15 @@ if(TARGET smorphi)
       COMMAND ${_smorphi} ${_mix} ${_bad}
       EXPECT "^smorphi: error: --mix: ${_message}\n$")
   endforeach()
+  # The schedule orders the settings of --mix in DAgger rounds, nothing else.
+  decpomdp_add_program_test(smorphi:train_mix_schedule_needs_mix EXPECT_FAILURE
+    COMMAND ${_smorphi} train --size 13 --generated --mix-schedule stages --imitate 1 --steps 0
+      --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --mix-schedule orders the settings of --mix: give --mix SIZE:ROBOTS,...\n$")
+  decpomdp_add_program_test(smorphi:train_mix_schedule_stages_needs_dagger_alone EXPECT_FAILURE
+    COMMAND ${_smorphi} train --generated --mix 13:2,16:3 --neighbours 2 --algo ippo --mix-schedule stages --imitate 1
+      --steps 512 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
+    EXPECT "^smorphi: error: --mix-schedule stages orders DAgger rounds only: give --imitate ROUNDS and --steps 0\n$")
   decpomdp_add_program_test(smorphi:train_mix_rejects_nothing EXPECT_FAILURE
     COMMAND ${_smorphi} train --generated --mix 13:2,16:3 --neighbours 2 --steps 0 --out ${CMAKE_CURRENT_BINARY_DIR}/bad
     EXPECT "^smorphi: error: --mix: has nothing to train: give --imitate ROUNDS, a PPO budget --steps N, or both\n$")
