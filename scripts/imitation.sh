@@ -18,20 +18,20 @@ cd "$(dirname "$0")/.."
 runs=${1:-runs/imitation}
 jobs=${JOBS:-2}
 smorphi=build/release/plugins/smorphi/smorphi
+source scripts/lib/map_sets.sh
 mkdir -p "$runs"
 
 one() {  # name size robots recipe steps, then smorphi train flags
-  local name=$1 size=$2 robots=$3 recipe=$4 steps=$5 out=$runs/$1 maps=()
+  local name=$1 size=$2 robots=$3 recipe=$4 steps=$5 out=$runs/$1 map_flags
   shift 5
   local flags=(--generated --mask)
   if [ "$recipe" = best ]; then flags+=(--next-step --share-shapes); fi
   [ -f "$out/summary.json" ] ||
     "$smorphi" train --size "$size" --agents "$robots" "${flags[@]}" --algo mappo --steps "$steps" --seed 1 \
       --threads 1 "$@" --out "$out" --overwrite --quiet > /dev/null
-  for k in 1 2 3 4 5 6 7 8; do maps+=(--map "plugins/smorphi/maps/validation/${size}_$k.map"); done
   for set in validation fresh; do
-    if [ "$set" = fresh ]; then maps=(--generated "$size:1001:20"); fi
-    "$smorphi" eval "${maps[@]}" --policy "$out/policy.ckpt" --sample --episodes 20 --seed 2024 |
+    map_set_flags "$size" "$set"
+    "$smorphi" eval "${map_flags[@]}" --policy "$out/policy.ckpt" --sample --episodes 20 --seed 2024 |
       awk -v name="$name" -v set="$set" '/^mean_coverage/ {c = $2} /^mean_steps/ {s = $2} /^success_rate/ {r = $2}
         END {printf "%-24s %-10s success %6.2f %%  coverage %6.2f %%  steps %7.1f\n", name, set, 100 * r, c, s}'
   done
@@ -57,6 +57,6 @@ runs_list=(
   "paper20-r12x64-ppo 20 5 paper 1000000 --imitate 12 --imitate-episodes 64 --set actor_warmup=5"
   "best20-r8x32-ppo 20 5 best 1000000 --imitate 8 --imitate-episodes 32 --set actor_warmup=5"
 )
-export -f one
+export -f one map_set_flags
 export runs smorphi
 printf '%s\n' "${runs_list[@]}" | xargs -P "$jobs" -I{} bash -c 'one {}' | tee "$runs/record.txt"

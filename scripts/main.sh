@@ -30,6 +30,7 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build/release -j "$(nproc)" --target smorphi
 smorphi=build/release/plugins/smorphi/smorphi
 maps=plugins/smorphi/maps
+source scripts/lib/map_sets.sh
 built=$(($(date +%s) - start))
 time_limit=${TIME_LIMIT:-$((budget - built - 90))}
 if ((time_limit > 600)); then time_limit=600; fi
@@ -54,24 +55,21 @@ fi
 
 # The policy file records its world options (mask, observation, robots): eval needs no other flag.
 mkdir -p "$run/eval" "$run/figures"
-test_maps=() validation_maps=()
-for m in 1 2 3; do test_maps+=(--map "$maps/test/13_$m.map"); done
-for m in 1 2 3 4 5 6 7 8; do validation_maps+=(--map "$maps/validation/13_$m.map"); done
 printf '%-22s %-8s %10s %10s %8s\n' maps who coverage steps success | tee "$run/eval/table.txt"
-evaluate() {  # name, label, then the map flags
-  local name=$1 label=$2
-  shift 2
-  "$smorphi" eval "$@" --policy "$run/policy.ckpt" --sample --episodes 20 --seed 2024 > "$run/eval/$name-policy.txt"
-  "$smorphi" eval "$@" --agents 2 --planner greedy --episodes 20 --seed 2024 > "$run/eval/$name-greedy.txt"
+evaluate() {  # name (a map set), label
+  local name=$1 label=$2 map_flags
+  map_set_flags 13 "$name"
+  "$smorphi" eval "${map_flags[@]}" --policy "$run/policy.ckpt" --sample --episodes 20 --seed 2024 > "$run/eval/$name-policy.txt"
+  "$smorphi" eval "${map_flags[@]}" --agents 2 --planner greedy --episodes 20 --seed 2024 > "$run/eval/$name-greedy.txt"
   for who in policy greedy; do
     awk -v maps="$label" -v who="$who" '/^mean_coverage/ {c = $2} /^mean_steps/ {s = $2} /^success_rate/ {r = $2}
       END {printf "%-22s %-8s %9.2f%% %10.1f %8.3f\n", maps, who, c, s, r}' "$run/eval/$name-$who.txt" |
       tee -a "$run/eval/table.txt"
   done
 }
-evaluate test "test 13_1..3" "${test_maps[@]}"
-evaluate validation "validation 13_1..8" "${validation_maps[@]}"
-evaluate generated "generated 1001..1020" --generated 13:1001:20
+evaluate test "test 13_1..3"
+evaluate validation "validation 13_1..8"
+evaluate fresh "generated 1001..1020"
 for m in 1 2 3; do
   "$smorphi" eval --map "$maps/test/13_$m.map" --policy "$run/policy.ckpt" --sample --episodes 1 --seed 2024 \
     --trace "$run/figures/test-13_$m.jsonl" > /dev/null

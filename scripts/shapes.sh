@@ -22,19 +22,16 @@ sizes=("$@")
 if ((${#sizes[@]} == 0)); then sizes=(13 20); fi
 threads=${THREADS:-1}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
+source scripts/lib/map_sets.sh
 tetrominoes=plugins/smorphi/shapes/tetrominoes.json
 mkdir -p "$runs"
 
 row() {  # size set who, then smorphi eval flags
   local size=$1 set=$2 who=$3
   shift 3
-  local maps=()
-  if [ "$set" = validation ]; then
-    for k in 1 2 3 4 5 6 7 8; do maps+=(--map "plugins/smorphi/maps/validation/${size}_$k.map"); done
-  else
-    maps=(--generated "$size:1001:20")
-  fi
-  "$smorphi" eval "${maps[@]}" "$@" --episodes 20 --seed 2024 |
+  local map_flags
+  map_set_flags "$size" "$set"
+  "$smorphi" eval "${map_flags[@]}" "$@" --episodes 20 --seed 2024 |
     awk -v size="${size}x$size" -v set="$set" -v who="$who" \
       '/^mean_coverage/ {c = $2} /^mean_steps/ {s = $2} /^success_rate/ {r = $2} /^mean_reconfigurations/ {k = $2}
        END {printf "| %s | %s | %s | %.2f | %.2f | %.1f | %.1f |\n", size, set, who, 100 * r, c, s, k}'
