@@ -11,7 +11,8 @@
 #
 # Environment: SEEDS (default 2), THREADS (runs trained at once, default 2), RECIPES (default
 # "best paper paper-imitate"; best-give-way is *best* with plans that give way, best-make-way
-# with plans that give way and make way). Expects
+# with plans that give way and make way), STEPS_FACTOR (each size's PPO budget times this,
+# default 1). Expects
 # build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,6 +30,7 @@ study() {  # recipe size, then the recipe's flags (a --steps among them replaces
   local name=$1$2 size=$2 agents steps
   shift 2
   size_setting "$size"
+  steps=$((steps * ${STEPS_FACTOR:-1}))
   if [[ " $* " == *" --steps "* ]]; then steps=; fi
   for maps in test validation generated:1001:20; do
     "$smorphi" compare --size "$size" --agents "$agents" --algos mappo --seeds "$seeds" ${steps:+--steps "$steps"} --generated \
