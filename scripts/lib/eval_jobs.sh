@@ -9,6 +9,8 @@
 # a folder where each job's row is kept, under a name made from the job's line, and read
 # back instead of evaluating again).
 
+source scripts/lib/map_sets.sh
+
 evaluate_row() {
   local cached=
   [[ -n ${EVAL_CACHE:-} ]] && cached=$EVAL_CACHE/$(printf '%s ' "$@" | md5sum | cut -c1-32).tsv
@@ -52,20 +54,20 @@ write_eval_jobs() {
   local jobs=$1 recipe=$2
   shift 2
   : > "$jobs"
-  local setting size robots m player shipped
+  local setting size robots set label player shipped map_flags
   for setting in 13:2 16:3 18:4 20:5 24:6 32:8; do
     size=${setting%:*} robots=${setting#*:}
-    local maps=("generated:$size:1001:20")
-    [[ -f plugins/smorphi/maps/validation/${size}_1.map ]] && maps+=(validation)
-    for m in "${maps[@]}"; do
-      local where
-      if [[ $m == validation ]]; then where=(--map plugins/smorphi/maps/validation/"${size}"_*.map); else where=(--generated "${m#generated:}"); fi
+    local sets=(fresh)
+    [[ -f plugins/smorphi/maps/validation/${size}_1.map ]] && sets+=(validation)
+    for set in "${sets[@]}"; do
+      map_set_flags "$size" "$set"
+      label=${set/fresh/generated}
       for player in "$@"; do
-        echo "$setting ${m%%:*} ${player%%=*} ${where[*]} --agents $robots --policy ${player#*=} --sample" >> "$jobs"
+        echo "$setting $label ${player%%=*} ${map_flags[*]} --agents $robots --policy ${player#*=} --sample" >> "$jobs"
       done
       shipped=plugins/smorphi/policies/${size}x${size}-${robots}-$recipe.ckpt
-      [[ -f $shipped ]] && echo "$setting ${m%%:*} $recipe-$size ${where[*]} --policy $shipped --sample" >> "$jobs"
-      echo "$setting ${m%%:*} greedy ${where[*]} --agents $robots --planner greedy --mask" >> "$jobs"
+      [[ -f $shipped ]] && echo "$setting $label $recipe-$size ${map_flags[*]} --policy $shipped --sample" >> "$jobs"
+      echo "$setting $label greedy ${map_flags[*]} --agents $robots --planner greedy --mask" >> "$jobs"
     done
   done
 }
