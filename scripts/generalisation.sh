@@ -11,8 +11,8 @@
 #
 # Environment: SEEDS (default 2), THREADS (runs trained at once, default 2), RECIPES (default
 # "best paper paper-imitate"; best-give-way is *best* with plans that give way, best-make-way
-# with plans that give way and make way), STEPS_FACTOR (each size's PPO budget times this,
-# default 1). Expects
+# with plans that give way and make way), STEPS_FACTOR (a positive integer:
+# each size's PPO budget times it, default 1). Expects
 # build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,16 +23,19 @@ if ((${#sizes[@]} == 0)); then sizes=(13 16 18 20); fi
 seeds=${SEEDS:-2}
 threads=${THREADS:-2}
 read -ra recipes <<< "${RECIPES:-best paper paper-imitate}"
+steps_factor=${STEPS_FACTOR:-1}
+[[ $steps_factor =~ ^[1-9][0-9]*$ ]] || { echo "generalisation: STEPS_FACTOR must be a positive integer, not '$steps_factor'" >&2; exit 1; }
 smorphi=build/release/plugins/smorphi/smorphi
 source scripts/lib/sizes.sh
+source scripts/lib/map_sets.sh
 
 study() {  # recipe size, then the recipe's flags (a --steps among them replaces the size's PPO budget)
   local name=$1$2 size=$2 agents steps
   shift 2
   size_setting "$size"
-  steps=$((steps * ${STEPS_FACTOR:-1}))
+  steps=$((steps * steps_factor))
   if [[ " $* " == *" --steps "* ]]; then steps=; fi
-  for maps in test validation generated:1001:20; do
+  for maps in "${compare_map_sets[@]}"; do
     "$smorphi" compare --size "$size" --agents "$agents" --algos mappo --seeds "$seeds" ${steps:+--steps "$steps"} --generated \
       "$@" --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" --runs "$runs/$name" \
       --out "$runs/$name/eval-${maps%%:*}" > "$runs/$name-eval-${maps%%:*}.txt"

@@ -22,7 +22,7 @@ source scripts/lib/map_sets.sh
 mkdir -p "$runs"
 
 one() {  # name size robots recipe steps, then smorphi train flags
-  local name=$1 size=$2 robots=$3 recipe=$4 steps=$5 out=$runs/$1 map_flags
+  local name=$1 size=$2 robots=$3 recipe=$4 steps=$5 out=$runs/$1 map_flags figures success coverage mean_steps
   shift 5
   local flags=(--generated --mask)
   if [ "$recipe" = best ]; then flags+=(--next-step --share-shapes); fi
@@ -31,9 +31,10 @@ one() {  # name size robots recipe steps, then smorphi train flags
       --threads 1 "$@" --out "$out" --overwrite --quiet > /dev/null
   for set in validation fresh; do
     map_set_flags "$size" "$set"
-    "$smorphi" eval "${map_flags[@]}" --policy "$out/policy.ckpt" --sample --episodes 20 --seed 2024 |
-      awk -v name="$name" -v set="$set" '/^mean_coverage/ {c = $2} /^mean_steps/ {s = $2} /^success_rate/ {r = $2}
-        END {printf "%-24s %-10s success %6.2f %%  coverage %6.2f %%  steps %7.1f\n", name, set, 100 * r, c, s}'
+    figures=$(set -o pipefail; "$smorphi" eval "${map_flags[@]}" --policy "$out/policy.ckpt" --sample --episodes 20 \
+      --seed 2024 | eval_figures) || return 1
+    read -r success coverage mean_steps _ <<< "$figures"
+    printf '%-24s %-10s success %6.2f %%  coverage %6.2f %%  steps %7.1f\n' "$name" "$set" "$success" "$coverage" "$mean_steps"
   done
 }
 
@@ -57,6 +58,6 @@ runs_list=(
   "paper20-r12x64-ppo 20 5 paper 1000000 --imitate 12 --imitate-episodes 64 --set actor_warmup=5"
   "best20-r8x32-ppo 20 5 best 1000000 --imitate 8 --imitate-episodes 32 --set actor_warmup=5"
 )
-export -f one map_set_flags
+export -f one map_set_flags eval_figures
 export runs smorphi
 printf '%s\n' "${runs_list[@]}" | xargs -P "$jobs" -I{} bash -c 'one {}' | tee "$runs/record.txt"

@@ -55,15 +55,16 @@ fi
 
 # The policy file records its world options (mask, observation, robots): eval needs no other flag.
 mkdir -p "$run/eval" "$run/figures"
-printf '%-22s %-8s %10s %10s %8s\n' maps who coverage steps success | tee "$run/eval/table.txt"
+printf '%-22s %-8s %10s %10s %10s\n' maps who coverage steps success | tee "$run/eval/table.txt"
 evaluate() {  # name (a map set), label
   local name=$1 label=$2 map_flags
   map_set_flags 13 "$name"
   "$smorphi" eval "${map_flags[@]}" --policy "$run/policy.ckpt" --sample --episodes 20 --seed 2024 > "$run/eval/$name-policy.txt"
   "$smorphi" eval "${map_flags[@]}" --agents 2 --planner greedy --episodes 20 --seed 2024 > "$run/eval/$name-greedy.txt"
+  local who success coverage steps
   for who in policy greedy; do
-    awk -v maps="$label" -v who="$who" '/^mean_coverage/ {c = $2} /^mean_steps/ {s = $2} /^success_rate/ {r = $2}
-      END {printf "%-22s %-8s %9.2f%% %10.1f %8.3f\n", maps, who, c, s, r}' "$run/eval/$name-$who.txt" |
+    read -r success coverage steps _ <<< "$(eval_figures "$run/eval/$name-$who.txt")"
+    printf '%-22s %-8s %9.2f%% %10.1f %9.2f%%\n' "$label" "$who" "$coverage" "$steps" "$success" |
       tee -a "$run/eval/table.txt"
   done
 }

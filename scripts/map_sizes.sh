@@ -29,6 +29,7 @@ threads=${THREADS:-2}
 schedule=${SCHEDULE:-interleaved}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 source scripts/lib/sizes.sh
+source scripts/lib/map_sets.sh
 
 for size in "${sizes[@]}"; do
   size_setting "$size"
@@ -53,7 +54,7 @@ for size in "${sizes[@]}"; do
 
   files=()
   for seed in $(seq 1 "$seeds"); do files+=("$dir/seed-$seed/policy.ckpt"); done
-  for maps in test validation generated:1001:20; do
+  for maps in "${compare_map_sets[@]}"; do
     "$smorphi" compare --size "$size" --agents "$agents" --mask --policies "$label=$(IFS=,; echo "${files[*]}")" \
       --baselines greedy --episodes 20 --eval-maps "$maps" --threads "$threads" \
       --out "$dir/eval-${maps%%:*}" > "$dir/eval-${maps%%:*}.txt"

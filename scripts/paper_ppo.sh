@@ -33,6 +33,7 @@ threads=${THREADS:-2}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 
 source scripts/lib/sizes.sh
+source scripts/lib/map_sets.sh
 agents_of() {
   local agents steps
   size_setting "$1"
@@ -67,7 +68,7 @@ for size in "${sizes[@]}"; do
     best+=${best:+,}$runs/$size/seed-$seed/policy-best.ckpt
     start+=${start:+,}$(start_of "$size")
   done
-  for maps in test validation generated:1001:20; do
+  for maps in "${compare_map_sets[@]}"; do
     out=$runs/$size/eval-${maps%%:*}
     "$smorphi" compare --size "$size" --agents "$(agents_of "$size")" --mask \
       --policies "ppo-last=$last" "ppo-best=$best" "start=$start" --baselines greedy --episodes 20 \

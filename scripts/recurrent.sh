@@ -47,6 +47,7 @@ read -r -a recipes <<< "${RECIPES:-paper-recurrent paper paper-imitate-recurrent
 threads=${THREADS:-2}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 source scripts/lib/sizes.sh
+source scripts/lib/map_sets.sh
 
 # 48 bounded DAgger rounds (no PPO), alone or labelled by the team's plans; the larger student.
 bounded=(--seeds "$imitate_seeds" --imitate 48 --imitate-episodes 64 --imitate-replay 8 --steps 0)
@@ -77,7 +78,7 @@ for size in "${sizes[@]}"; do
       *) echo "recurrent: unknown recipe $recipe" >&2; exit 1 ;;
     esac
     name=$recipe$size
-    for maps in test validation generated:1001:20; do
+    for maps in "${compare_map_sets[@]}"; do
       "$smorphi" compare --size "$size" --agents "$agents" --algos mappo "${flags[@]}" --generated --mask \
         --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" \
         --runs "$runs/$name" --out "$runs/$name/eval-${maps%%:*}" > "$runs/$name-eval-${maps%%:*}.txt"

@@ -29,12 +29,10 @@ mkdir -p "$runs"
 row() {  # size set who, then smorphi eval flags
   local size=$1 set=$2 who=$3
   shift 3
-  local map_flags
+  local map_flags figures
   map_set_flags "$size" "$set"
-  "$smorphi" eval "${map_flags[@]}" "$@" --episodes 20 --seed 2024 |
-    awk -v size="${size}x$size" -v set="$set" -v who="$who" \
-      '/^mean_coverage/ {c = $2} /^mean_steps/ {s = $2} /^success_rate/ {r = $2} /^mean_reconfigurations/ {k = $2}
-       END {printf "| %s | %s | %s | %.2f | %.2f | %.1f | %.1f |\n", size, set, who, 100 * r, c, s, k}'
+  figures=$("$smorphi" eval "${map_flags[@]}" "$@" --episodes 20 --seed 2024 | eval_figures)
+  echo "| ${size}x$size | $set | $who | ${figures// / | } |"
 }
 
 echo "| map size | maps | team | success % | coverage % | steps | reconfigurations |"

@@ -20,11 +20,10 @@ evaluate_row() {
   fi
   local setting=$1 maps=$2 who=$3
   shift 3
-  local out row
-  out=$("$smorphi" eval "$@" --episodes 20 --seed 2024)
-  row=$(awk -v s="$setting" -v m="$maps" -v w="$who" '
-    $1 == "success_rate" { r = $2 } $1 == "mean_coverage" { c = $2 } $1 == "mean_steps" { t = $2 }
-    END { printf "%s\t%s\t%s\t%.2f\t%.2f\t%.1f\n", s, m, w, 100 * r, c, t }' <<< "$out")
+  local figures success coverage steps row
+  figures=$(set -o pipefail; "$smorphi" eval "$@" --episodes 20 --seed 2024 | eval_figures) || return 1
+  read -r success coverage steps _ <<< "$figures"
+  row=$(printf '%s\t%s\t%s\t%s\t%s\t%s' "$setting" "$maps" "$who" "$success" "$coverage" "$steps")
   printf '%s\n' "$row"
   if [[ -n $cached ]]; then
     printf '%s\n' "$row" > "$cached.tmp"
@@ -34,7 +33,7 @@ evaluate_row() {
 
 run_eval_jobs() {
   local jobs=$1 results=$2
-  export -f evaluate_row
+  export -f evaluate_row eval_figures
   export smorphi EVAL_CACHE
   [[ -n ${EVAL_CACHE:-} ]] && mkdir -p "$EVAL_CACHE"
   printf 'setting\tmaps\twho\tsuccess %%\tcoverage %%\tsteps\n' > "$results"

@@ -1,8 +1,14 @@
-# The map flags of `smorphi eval` for one map set of a size, as the studies report them: the
-# shipped test maps (reporting only), the shipped validation maps (every choice), or fresh:
-# the generator's maps of seeds 1001 to 1020, which no run and no choice has seen. Sourced.
+# The map sets the studies report on: the shipped test maps (reporting only), the shipped
+# validation maps (every choice), and fresh: the generator's maps of seeds 1001 to 1020, which
+# no run and no choice has seen. Sourced.
 #
-#   map_set_flags SIZE SET    sets the array map_flags (SET: test, validation or fresh)
+#   map_set_flags SIZE SET    sets the array map_flags, the `smorphi eval` flags of the set
+#                             (SET: test, validation or fresh)
+#   compare_map_sets          the same three sets as values of `smorphi compare --eval-maps`
+#   eval_figures [FILE]       reads a `smorphi eval` summary (or stdin) and prints its success
+#                             %, mean coverage %, mean steps and mean reconfigurations
+
+compare_map_sets=(test validation generated:1001:20)
 
 map_set_flags() {
   local size=$1 set=$2 file
@@ -16,4 +22,11 @@ map_set_flags() {
     fresh) map_flags=(--generated "$size:1001:20") ;;
     *) echo "$(basename "$0" .sh): no map set $set (test, validation or fresh)" >&2; exit 1 ;;
   esac
+}
+
+eval_figures() {
+  awk '$1 == "success_rate" {r = $2} $1 == "mean_coverage" {c = $2} $1 == "mean_steps" {s = $2}
+       $1 == "mean_reconfigurations" {k = $2}
+       END {if (r == "") {print "eval_figures: no smorphi eval summary in the input" > "/dev/stderr"; exit 1}
+            printf "%.2f %.2f %.1f %.1f\n", 100 * r, c, s, k}' "$@"
 }
