@@ -11,7 +11,8 @@
 #
 # Environment: SEEDS (default 2), THREADS (runs trained at once, default 2), RECIPES (default
 # "best paper paper-imitate"; best-give-way is *best* with plans that give way, best-make-way
-# with plans that give way and make way), STEPS_FACTOR (a positive integer:
+# with plans that give way and make way, best-make-way-lr-decay that recipe with both step
+# sizes falling linearly to zero over the budget), STEPS_FACTOR (a positive integer:
 # each size's PPO budget times it, default 1). Expects
 # build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
 set -euo pipefail
@@ -35,9 +36,12 @@ study() {  # recipe size, then the recipe's flags (a --steps among them replaces
   size_setting "$size"
   steps=$((steps * steps_factor))
   if [[ " $* " == *" --steps "* ]]; then steps=; fi
+  # LR_DECAY=1 (set by a recipe): both step sizes fall linearly to zero over the budget.
+  local decay=()
+  if [[ -n ${LR_DECAY:-} && -n $steps ]]; then decay=(--set "learning_rate_decay_steps=$steps"); fi
   for maps in "${compare_map_sets[@]}"; do
     "$smorphi" compare --size "$size" --agents "$agents" --algos mappo --seeds "$seeds" ${steps:+--steps "$steps"} --generated \
-      "$@" --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" --runs "$runs/$name" \
+      "$@" "${decay[@]}" --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" --runs "$runs/$name" \
       --out "$runs/$name/eval-${maps%%:*}" > "$runs/$name-eval-${maps%%:*}.txt"
   done
   echo "generalisation: $name done"
@@ -50,6 +54,7 @@ for size in "${sizes[@]}"; do
       best) study best "$size" --mask --next-step --share-shapes ;;
       best-give-way) study best-give-way "$size" --mask --next-step --share-shapes --give-way ;;
       best-make-way) study best-make-way "$size" --mask --next-step --share-shapes --give-way --make-way ;;
+      best-make-way-lr-decay) LR_DECAY=1 study best-make-way-lr-decay "$size" --mask --next-step --share-shapes --give-way --make-way ;;
       paper) study paper "$size" --mask ;;
       # The paper's observation taught by DAgger from the greedy planner alone (no PPO).
       paper-imitate) study paper-imitate "$size" --mask --imitate 12 --imitate-episodes 64 --steps 0 ;;

@@ -79,6 +79,17 @@ TEST_CASE("A FIELD=VALUE setting sets its field or says which setting is wrong",
   CHECK(c.epochs == 7);
 }
 
+TEST_CASE("The step sizes fall linearly to zero over learning_rate_decay_steps", "[ppo][config]") {
+  ppo::Config c;
+  CHECK(ppo::learning_rate_scale(c, 0) == 1.0);
+  CHECK(ppo::learning_rate_scale(c, 1000000) == 1.0);  // 0: constant
+  c.learning_rate_decay_steps = 1000;
+  CHECK(ppo::learning_rate_scale(c, 0) == 1.0);
+  CHECK(ppo::learning_rate_scale(c, 250) == Approx(0.75));
+  CHECK(ppo::learning_rate_scale(c, 1000) == 0.0);
+  CHECK(ppo::learning_rate_scale(c, 5000) == 0.0);  // never negative past the decay
+}
+
 TEST_CASE("The paper's Table II is a named preset", "[ppo][config]") {
   const ppo::Config p = ppo::preset("paper_table2");
   CHECK(p.actor_learning_rate == 1e-5);

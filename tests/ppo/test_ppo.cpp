@@ -190,6 +190,27 @@ TEST_CASE("During the actor warm-up only the critic learns", "[ppo]") {
   CHECK(algo.actors().net(0).parameters != before.actors().net(0).parameters);
 }
 
+TEST_CASE("Decaying step sizes change the updates after the first iteration and stop them at zero", "[ppo]") {
+  ppo::Config decaying = small();
+  decaying.learning_rate_decay_steps = 512;  // factors 1, 0.5 and then 0 for iterations of 256 steps
+  tasks::Goals env;
+  MAPPO algo(env, decaying, 3);
+  MAPPO constant(env, small(), 3);
+  ppo::Callbacks none;
+  algo.train(env, Budget{256}, none);
+  constant.train(env, Budget{256}, none);
+  CHECK(algo.actors().net(0).parameters == constant.actors().net(0).parameters);
+  algo.train(env, Budget{512}, none);
+  constant.train(env, Budget{512}, none);
+  CHECK(algo.actors().net(0).parameters != constant.actors().net(0).parameters);
+  CHECK(algo.critic(0).parameters != constant.critic(0).parameters);
+  const MAPPO decayed = algo;
+  algo.train(env, Budget{768}, none);
+  CHECK(algo.timesteps() == 768);
+  CHECK(algo.actors().net(0).parameters == decayed.actors().net(0).parameters);
+  CHECK(algo.critic(0).parameters == decayed.critic(0).parameters);
+}
+
 TEST_CASE("set_actors takes another learner's policy of the same shape only", "[ppo]") {
   tasks::Goals env;
   MAPPO a(env, small(), 1);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -30,6 +31,7 @@ struct Config {
   std::size_t epochs = 5;               ///< passes over each batch (SGD iterations)
   double actor_learning_rate = 5e-4;    ///< Adam step size of the actor
   double critic_learning_rate = 5e-4;   ///< Adam step size of the critic
+  std::uint64_t learning_rate_decay_steps = 0;  ///< joint steps over which both step sizes fall linearly to zero (0 = constant)
   double adam_epsilon = 1e-5;           ///< Adam epsilon
   double gamma = 0.99;                  ///< discount factor
   double gae_lambda = 0.95;             ///< GAE lambda
@@ -58,13 +60,14 @@ struct Config {
   std::vector<std::size_t> conv_planes; ///< the planes at the observation's start: channels, height, width
 
   /// @brief One help line per field, in field order (the CLI's `--help` and the docs).
-  static constexpr std::array<reflect::Help, 32> help{{
+  static constexpr std::array<reflect::Help, 33> help{{
       {"num_envs", "training environments stepped together (workers)"},
       {"batch_size", "joint environment steps per iteration over all environments (rounded up to a multiple of num_envs)"},
       {"minibatch_size", "agent samples per gradient step"},
       {"epochs", "passes over each batch (SGD iterations)"},
       {"actor_learning_rate", "Adam step size of the actor"},
       {"critic_learning_rate", "Adam step size of the critic"},
+      {"learning_rate_decay_steps", "joint environment steps over which both step sizes fall linearly from their values to zero, the factor taken at each iteration's start (0 = constant; the training budget gives the usual linear decay)"},
       {"adam_epsilon", "Adam epsilon"},
       {"gamma", "discount factor"},
       {"gae_lambda", "GAE lambda"},
@@ -98,7 +101,7 @@ struct Config {
 
 /// @cond ADAPTATION
 BOOST_HANA_ADAPT_STRUCT(decpomdp::ppo::Config, num_envs, batch_size, minibatch_size, epochs, actor_learning_rate,
-                        critic_learning_rate, adam_epsilon, gamma, gae_lambda, clip, value_clip, value_coef,
+                        critic_learning_rate, learning_rate_decay_steps, adam_epsilon, gamma, gae_lambda, clip, value_clip, value_coef,
                         entropy_coef, max_grad_norm, huber_delta, target_kl, normalize_advantages,
                         value_normalization, hidden_sizes, activation, input_norm, share_parameters, agent_id,
                         critic_observation, policy_gain, actor_warmup, recurrent, recurrent_chunk, critic_recurrent,
@@ -114,6 +117,17 @@ static_assert(reflect::help_matches<Config>(), "Config::help must list every fie
 /// @return The rollout length.
 [[nodiscard]] inline std::size_t rollout_length(const Config& config) {
   return (config.batch_size + config.num_envs - 1) / std::max<std::size_t>(config.num_envs, 1);
+}
+
+/// @brief The factor of both step sizes in the iteration that starts after @p timesteps
+/// joint steps: `1 - timesteps / learning_rate_decay_steps`, at least 0; 1 without decay.
+/// @param config The hyperparameters.
+/// @param timesteps Joint environment steps collected before the iteration.
+/// @return The factor, in [0, 1].
+[[nodiscard]] inline double learning_rate_scale(const Config& config, std::uint64_t timesteps) noexcept {
+  if (config.learning_rate_decay_steps == 0) return 1.0;
+  const double done = static_cast<double>(timesteps) / static_cast<double>(config.learning_rate_decay_steps);
+  return std::max(0.0, 1.0 - done);
 }
 
 /// @brief Whether the actor or the critic is recurrent.

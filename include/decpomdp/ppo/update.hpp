@@ -210,12 +210,13 @@ inline bool minibatch_step(const Setup& setup, LearnerState& state, Workspace& w
   if (setup.config.target_kl > 0 && losses[3] * inv_m > 1.5 * setup.config.target_kl) return false;
   sums.actor_norm += nn::clip_by_global_norm(w.actor_total, setup.config.max_grad_norm);
   sums.critic_norm += nn::clip_by_global_norm(w.critic_total, setup.config.max_grad_norm);
+  const double scale = learning_rate_scale(setup.config, state.timesteps);
   // During the warm-up the critic learns the values of the initial policy first.
   if (state.iteration >= setup.config.actor_warmup) {
-    const nn::AdamConfig actor_opt{setup.config.actor_learning_rate, 0.9, 0.999, setup.config.adam_epsilon};
+    const nn::AdamConfig actor_opt{scale * setup.config.actor_learning_rate, 0.9, 0.999, setup.config.adam_epsilon};
     nn::adam_step(actor_opt, state.actor_adam[g], state.actors.net(g).parameters, w.actor_total);
   }
-  const nn::AdamConfig critic_opt{setup.config.critic_learning_rate, 0.9, 0.999, setup.config.adam_epsilon};
+  const nn::AdamConfig critic_opt{scale * setup.config.critic_learning_rate, 0.9, 0.999, setup.config.adam_epsilon};
   nn::adam_step(critic_opt, state.critic_adam[g], state.critics[g].parameters, w.critic_total);
   for (std::size_t k = 0; k < losses.size(); ++k) sums.losses[k] += losses[k];
   sums.samples += static_cast<double>(m);
