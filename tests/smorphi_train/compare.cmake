@@ -116,7 +116,7 @@ endif()
 
 # Other settings in the same folder are refused without --overwrite.
 execute_process(COMMAND ${SMORPHI} ${_common} --set entropy_coef=0.1 RESULT_VARIABLE _rc ERROR_VARIABLE _err)
-if(_rc EQUAL 0 OR NOT _err MATCHES "holds a run with other settings \\(hyperparameters differ\\); pass --overwrite")
+if(_rc EQUAL 0 OR NOT _err MATCHES "holds a run with other settings \\(hyperparameters differ: entropy_coef\\); pass --overwrite")
   message(FATAL_ERROR "a comparison with other settings was not refused (${_rc}): ${_err}")
 endif()
 message("compare: ok")

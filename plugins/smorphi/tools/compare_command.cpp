@@ -133,6 +133,21 @@ nlohmann::json read_json_file(const fs::path& path) {
   }
 }
 
+// The keys of two JSON objects whose values differ, comma-separated (empty if none).
+std::string differing_keys(const nlohmann::json& recorded, const nlohmann::json& wanted) {
+  std::string keys;
+  auto note = [&](const std::string& key) { keys += (keys.empty() ? "" : ", ") + key; };
+  for (const auto& [key, value] : wanted.items()) {
+    if (!recorded.is_object() || !recorded.contains(key) || recorded[key] != value) note(key);
+  }
+  if (recorded.is_object()) {
+    for (const auto& [key, value] : recorded.items()) {
+      if (!wanted.contains(key)) note(key);
+    }
+  }
+  return keys;
+}
+
 // What to do with a run folder: reuse a completed run with the same settings, resume an
 // unfinished one with the same settings, or start afresh (empty folder or --overwrite).
 enum class RunState { fresh, resume, done };
@@ -147,10 +162,12 @@ RunState run_state(const TrainOptions& run) {
     differs = "config.json is missing or unreadable";
   } else {
     const nlohmann::json seed = recorded.contains("options") ? recorded["options"].value("seed", nlohmann::json()) : nullptr;
-    if (recorded.value("algorithm", nlohmann::json()) != wanted["algorithm"]) differs = "algorithm";
-    else if (seed != wanted["seed"]) differs = "seed";
-    else if (recorded_config(run.algo, recorded) != wanted["config"]) differs = "hyperparameters";
-    else if (recorded.value("smorphi", nlohmann::json()) != wanted["smorphi"]) differs = "world settings (\"smorphi\")";
+    const nlohmann::json config = recorded_config(run.algo, recorded);
+    const nlohmann::json world = recorded.value("smorphi", nlohmann::json());
+    if (recorded.value("algorithm", nlohmann::json()) != wanted["algorithm"]) differs = "algorithm differs";
+    else if (seed != wanted["seed"]) differs = "seed differs";
+    else if (config != wanted["config"]) differs = "hyperparameters differ: " + differing_keys(config, wanted["config"]);
+    else if (world != wanted["smorphi"]) differs = "world settings differ: " + differing_keys(world, wanted["smorphi"]);
   }
   if (differs.empty()) {
     const nlohmann::json summary = read_json_file(dir / "summary.json");
@@ -161,7 +178,7 @@ RunState run_state(const TrainOptions& run) {
   }
   if (run.overwrite) return RunState::fresh;
   throw UsageError(dir.string() + " holds a run with other settings (" + differs +
-                   " differ); pass --overwrite to train it again");
+                   "); pass --overwrite to train it again");
 }
 
 // The evaluation world on a map: a run's robots and world settings.
