@@ -61,9 +61,10 @@ evaluate() {  # name (a map set), label
   map_set_flags 13 "$name"
   "$smorphi" eval "${map_flags[@]}" --policy "$run/policy.ckpt" --sample --episodes 20 --seed 2024 > "$run/eval/$name-policy.txt"
   "$smorphi" eval "${map_flags[@]}" --agents 2 --planner greedy --episodes 20 --seed 2024 > "$run/eval/$name-greedy.txt"
-  local who success coverage steps
+  local who figures success coverage steps
   for who in policy greedy; do
-    read -r success coverage steps _ <<< "$(eval_figures "$run/eval/$name-$who.txt")"
+    figures=$(eval_figures "$run/eval/$name-$who.txt")
+    read -r success coverage steps _ <<< "$figures"
     printf '%-22s %-8s %9.2f%% %10.1f %9.2f%%\n' "$label" "$who" "$coverage" "$steps" "$success" |
       tee -a "$run/eval/table.txt"
   done
