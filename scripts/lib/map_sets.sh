@@ -8,7 +8,8 @@
 #   eval_figures [FILE]       reads a `smorphi eval` summary (or stdin) and prints its success
 #                             %, mean coverage %, mean steps and mean reconfigurations
 
-compare_map_sets=(test validation generated:1001:20)
+export fresh_maps=1001:20  # the fresh set: the generator's first seed and count (exported for map_set_flags in subshells)
+compare_map_sets=(test validation "generated:$fresh_maps")
 
 map_set_flags() {
   local size=$1 set=$2 file
@@ -19,7 +20,7 @@ map_set_flags() {
         [[ -f $file ]] || { echo "$(basename "$0" .sh): no $set maps of size $size" >&2; exit 1; }
         map_flags+=(--map "$file")
       done ;;
-    fresh) map_flags=(--generated "$size:1001:20") ;;
+    fresh) map_flags=(--generated "$size:$fresh_maps") ;;
     *) echo "$(basename "$0" .sh): no map set $set (test, validation or fresh)" >&2; exit 1 ;;
   esac
 }
