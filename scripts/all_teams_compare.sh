@@ -21,13 +21,14 @@ seeds=${SEEDS:-5}
 policy=${POLICY:-policy.ckpt}
 threads=${THREADS:-2}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
+source scripts/lib/map_sets.sh
 
 files=
 for seed in $(seq 1 "$seeds"); do files+=${files:+,}$runs/seed-$seed/$policy; done
 for setting in 13:2 16:3 18:4 20:5 24:6 32:8; do
   size=${setting%:*} robots=${setting#*:}
-  sets=(generated:1001:20)
-  [[ -f plugins/smorphi/maps/validation/${size}_1.map ]] && sets=(test validation generated:1001:20)
+  sets=("generated:$fresh_maps")
+  [[ -f plugins/smorphi/maps/validation/${size}_1.map ]] && sets=("${compare_map_sets[@]}")
   for maps in "${sets[@]}"; do
     out=$runs/compare/$size-${maps%%:*}
     "$smorphi" compare --size "$size" --agents "$robots" --mask --policies "all-teams=$files" --baselines greedy \

@@ -1,25 +1,27 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds the smorphi program, trains a 2-robot
-# MAPPO team with the *best* recipe (a fresh generated 13x13 map every episode, the
-# knowledge mask, the next-step plan on shared shapes, plans that give way, docs/smorphi.md),
-# then evaluates the last policy (20 episodes per map, random starts, dynamic obstacles on;
-# each robot acts on its own observation; actions sampled) beside the greedy planner, which
-# knows the whole map, on the three unseen test maps, the eight validation maps and 20
-# freshly generated maps that no run has seen, and draws one trajectory per test map. With
-# the defaults its policy is the shipped 13x13-2-best.ckpt, byte for byte (it says whether
-# it is).
+# The main job: installs what is missing, builds the smorphi program, trains a 2-robot MAPPO
+# team with the *best* recipe (a fresh generated 13x13 map every episode, the knowledge mask,
+# the next-step plan on shared shapes, plans that give way and make way, both step sizes
+# falling linearly to zero over the run; docs/smorphi.md), then evaluates the last policy (20
+# episodes per map, random starts, dynamic obstacles on; each robot acts on its own
+# observation; actions sampled) beside the greedy planner, which knows the whole map, on the
+# three unseen test maps, the eight validation maps and 20 freshly generated maps that no run
+# has seen, and draws one trajectory per test map. With the defaults its policy is the shipped
+# 13x13-2-best.ckpt, byte for byte (it says whether it is).
 #
 #   scripts/main.sh [RUN_DIR]          (default runs/main)
 #
-# Environment: SEED (default 1), BUDGET (seconds for the whole job, default 840: training
-# gets what the setup and the build leave, less 90 s for the evaluation, at most 600 s),
-# TIME_LIMIT (training seconds instead), STEPS (training steps, default 3000000),
-# THREADS (default 2: the same seed gives the same run for any thread count, unless the
-# time limit stops it before STEPS).
+# Environment: SEED (default 3: the shipped file's seed, chosen on the validation maps),
+# BUDGET (seconds for the whole job, default 840: training gets what the setup and the build
+# leave, less 90 s for the evaluation, at most 600 s), TIME_LIMIT (training seconds instead),
+# STEPS (training steps, default 3000000; the step sizes reach zero there), THREADS (default
+# 2: the same seed gives the same run for any thread count, unless the time limit stops it
+# before STEPS).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 run=${1:-runs/main}
-seed=${SEED:-1}
+shipped_seed=3  # policies.json
+seed=${SEED:-$shipped_seed}
 budget=${BUDGET:-840}
 steps=${STEPS:-3000000}
 threads=${THREADS:-2}
@@ -39,13 +41,14 @@ echo "main: built in $built s; training for at most $time_limit s"
 
 mkdir -p "$run"
 "$smorphi" train --size 13 --agents 2 --algo mappo --seed "$seed" --threads "$threads" --generated \
-  --mask --next-step --share-shapes --give-way --steps "$steps" --time-limit "$time_limit" --out "$run" --overwrite |
+  --mask --next-step --share-shapes --give-way --make-way --set "learning_rate_decay_steps=$steps" \
+  --steps "$steps" --time-limit "$time_limit" --out "$run" --overwrite |
   tee "$run/train.txt"
 trained=$(awk '/^timesteps:/ {print $2}' "$run/train.txt")
 shipped=plugins/smorphi/policies/13x13-2-best.ckpt
 if ((trained < steps)); then
   echo "main: the time limit stopped training at $trained of $steps steps (a slow or busy machine); results are not those of docs/results.md"
-elif [[ $seed == 1 && $steps == 3000000 ]]; then  # the shipped policy's run (policies.json)
+elif [[ $seed == "$shipped_seed" && $steps == 3000000 ]]; then  # the shipped policy's run (policies.json)
   if cmp -s "$run/policy.ckpt" "$shipped"; then
     echo "main: $run/policy.ckpt is byte for byte the shipped $shipped"
   else

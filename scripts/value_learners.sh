@@ -19,10 +19,11 @@ cd "$(dirname "$0")/.."
 runs=${1:-runs/value_learners}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 threads=${THREADS:-2}
+source scripts/lib/map_sets.sh
 common=(--size 13 --agents 2 --seeds "${SEEDS:-1}" --generated --mask --next-step --share-shapes
   --steps "${STEPS:-200000}" --baselines greedy --episodes 20 --threads "$threads")
 mkdir -p "$runs"
-for maps in generated:1001:20 validation; do
+for maps in "generated:$fresh_maps" validation; do
   "$smorphi" compare "${common[@]}" --algos vdn,qmix --set steps=128 --set batch_episodes=16 \
     --set buffer_episodes=200 --eval-maps "$maps" --runs "$runs/value" --out "$runs/value/eval-${maps%%:*}" \
     > "$runs/value-${maps%%:*}.txt"

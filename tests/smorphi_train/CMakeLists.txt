@@ -18,6 +18,7 @@ if(TARGET smorphi)
   set(_policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-best.ckpt)
   set(_policy16 ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/16x16-3-best.ckpt)
   set(_paper_policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/13x13-2-paper.ckpt)
+  set(_give_way_policy ${PROJECT_SOURCE_DIR}/plugins/smorphi/policies/all-teams-best.ckpt)  # plans that give way, not make way
   foreach(_bad IN ITEMS "rows_of_other_lengths;a=${_policy};--policies;b=${_policy},${_policy};--policies: every row needs as many files \\(its runs\\) as the first: 'a' has 1, 'b' has 2"
                         "a_name_twice;a=${_policy};--baselines;a;--policies: the row name 'a' is given twice"
                         "no_name;${_policy};--policies: expected NAME=FILE,FILE,..., got '[^']*13x13-2-best.ckpt'"
@@ -56,9 +57,9 @@ if(TARGET smorphi)
       --episodes 1 --seed 1
     EXPECT "^smorphi: error: --make-way needs --give-way [^\n]*\n$")
   decpomdp_add_program_test(smorphi:eval_make_way_refused_by_a_policy_without EXPECT_FAILURE
-    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${_policy} --make-way
+    COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --policy ${_give_way_policy} --make-way
       --episodes 1 --seed 1
-    EXPECT "^smorphi: error: [^\n]*13x13-2-best.ckpt was trained with --make-way false, not true")
+    EXPECT "^smorphi: error: [^\n]*all-teams-best.ckpt was trained with --make-way false, not true")
   decpomdp_add_program_test(smorphi:eval_policy_missing EXPECT_FAILURE
     COMMAND ${_smorphi} eval --map ${_maps}/test/13_1.map --agents 2 --episodes 1 --seed 1
       --policy ${CMAKE_CURRENT_BINARY_DIR}/none.ckpt
