@@ -20,10 +20,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 run=${1:-runs/main}
-shipped_seed=3  # policies.json
+shipped_seed=3 shipped_steps=3000000  # the shipped file's run (policies.json)
 seed=${SEED:-$shipped_seed}
 budget=${BUDGET:-840}
-steps=${STEPS:-3000000}
+steps=${STEPS:-$shipped_steps}
 threads=${THREADS:-2}
 start=$(date +%s)
 
@@ -48,7 +48,7 @@ trained=$(awk '/^timesteps:/ {print $2}' "$run/train.txt")
 shipped=plugins/smorphi/policies/13x13-2-best.ckpt
 if ((trained < steps)); then
   echo "main: the time limit stopped training at $trained of $steps steps (a slow or busy machine); results are not those of docs/results.md"
-elif [[ $seed == "$shipped_seed" && $steps == 3000000 ]]; then  # the shipped policy's run (policies.json)
+elif [[ $seed == "$shipped_seed" && $steps == "$shipped_steps" ]]; then
   if cmp -s "$run/policy.ckpt" "$shipped"; then
     echo "main: $run/policy.ckpt is byte for byte the shipped $shipped"
   else
