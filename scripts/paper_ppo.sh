@@ -18,7 +18,8 @@
 #   scripts/paper_ppo.sh [RUNS_DIR] [SIZE...]     (default runs/paper_ppo, 13 16 18 20)
 #
 # Environment: SEEDS (default 3), STEPS (PPO budget per run, default 2000000), RATE (the
-# actor's learning rate, default 0.0001), THREADS (default 2), SMORPHI (the program; default
+# actor's learning rate, default 0.0001), DECAY (1: both step sizes fall linearly to zero
+# over STEPS; default 0, constant), THREADS (default 2), SMORPHI (the program; default
 # build/release/plugins/smorphi/smorphi).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,6 +30,12 @@ if ((${#sizes[@]} == 0)); then sizes=(13 16 18 20); fi
 seeds=${SEEDS:-3}
 steps=${STEPS:-2000000}
 rate=${RATE:-0.0001}
+decay=()
+case ${DECAY:-0} in
+  0) ;;
+  1) decay=(--set "learning_rate_decay_steps=$steps") ;;
+  *) echo "paper_ppo: DECAY must be 0 or 1, not '$DECAY'" >&2; exit 1 ;;
+esac
 threads=${THREADS:-2}
 smorphi=${SMORPHI:-build/release/plugins/smorphi/smorphi}
 
@@ -47,7 +54,7 @@ train() {
   mkdir -p "$runs/$size"
   "$smorphi" train --size "$size" --agents "$(agents_of "$size")" --generated --mask --algo mappo \
     --start-from "$(start_of "$size")" --set actor_warmup=8 --set actor_learning_rate="$rate" \
-    --steps "$steps" --seed "$seed" --threads 1 --quiet --out "$out" --overwrite > "$out.log" 2>&1
+    "${decay[@]}" --steps "$steps" --seed "$seed" --threads 1 --quiet --out "$out" --overwrite > "$out.log" 2>&1
 }
 
 jobs_list=()

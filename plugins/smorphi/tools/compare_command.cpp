@@ -68,6 +68,9 @@ struct Player {
   fs::path policy;
   WorldFlags world;
   std::uint64_t timesteps = 0;  // its training budget, 0 where not known
+  // A --policies file as read once, so the world it plays in and the weights it plays with
+  // are one file's; a trained run's policy is read when it plays.
+  std::shared_ptr<const decpomdp::train::Policy> loaded;
 };
 
 // A row of `--policies`: policies trained elsewhere.
@@ -340,7 +343,7 @@ void run_compare(CompareOptions o) {
     Row& row = rows.emplace_back(Row{o.algos[a], true, {}, {}});
     for (std::size_t r = 0; r < o.seeds; ++r) {
       const TrainResult& run = trained[a * o.seeds + r];
-      row.players.push_back({o.policy == "best" ? run.policy_best : run.policy, o.train, run.timesteps});
+      row.players.push_back({o.policy == "best" ? run.policy_best : run.policy, o.train, run.timesteps, nullptr});
     }
   }
   for (const PolicyRow& p : o.policy_rows) rows.push_back({p.name, true, p.players, {}});
@@ -353,7 +356,9 @@ void run_compare(CompareOptions o) {
     const std::size_t r = job % o.seeds;
     std::unique_ptr<sm::Controller> controller;
     if (row.learned) {
-      controller = std::make_unique<sm::PolicyController>(decpomdp::train::Policy::load(row.players[r].policy), false);
+      const Player& player = row.players[r];
+      controller = std::make_unique<sm::PolicyController>(
+          player.loaded ? *player.loaded : decpomdp::train::Policy::load(player.policy), false);
     } else {
       controller = make_baseline(row.name, o.train, "--baselines");
     }
@@ -447,8 +452,9 @@ PolicyRow policy_row(const std::string& spec, const CLI::App& command, const Wor
     throw UsageError("--policies: expected NAME=FILE,FILE,..., got '" + spec + "'");
   }
   for (const std::string& file : files) {
-    Player& p = row.players.emplace_back(Player{file, flags, 0});
-    adopt_policy_world(decpomdp::train::Policy::load(file).environment(), command, file, p.world);
+    Player& p = row.players.emplace_back(
+        Player{file, flags, 0, std::make_shared<const decpomdp::train::Policy>(decpomdp::train::Policy::load(file))});
+    adopt_policy_world(p.loaded->environment(), command, file, p.world);
     const nlohmann::json summary = read_json_file(p.policy.parent_path() / "summary.json");
     if (summary.is_object()) p.timesteps = summary.value("timesteps", std::uint64_t{0});
   }

@@ -92,22 +92,32 @@ decpomdp::ppo::Actors starting_actors(const TrainOptions& o) {
   return actors.spaces().agents == o.agents || !actors.serves_any_team() ? actors : actors.for_team(o.agents);
 }
 
+// What a run of algorithm A starts from: --start-from's actors where A takes them, none
+// otherwise. A run reads the file once, so the network its configuration takes and the
+// weights it starts from are one file's even if the file is replaced meanwhile.
+template <class A>
+std::optional<decpomdp::ppo::Actors> run_start(const TrainOptions& o) {
+  if constexpr (decpomdp::StartsFromActors<A>) {
+    if (!o.start_from.empty()) return starting_actors(o);
+  }
+  return std::nullopt;
+}
+
 // The hyperparameters of algorithm A: PPO's from --preset, VDN's and QMIX's the library's
 // defaults (--preset applies to PPO only); then the --set overrides, and an encoder
 // (conv_filters) reads the window's planes unless conv_planes says otherwise. With
-// --start-from, PPO trains the start file's network as it is: its shape is taken from the
-// file, and a --set that changes it is refused.
+// --start-from, PPO trains the start file's network (@p start) as it is: its shape is taken
+// from the file, and a --set that changes it is refused.
 template <class A>
-typename A::config_type training_config(const TrainOptions& o) {
+typename A::config_type training_config(const TrainOptions& o, const std::optional<decpomdp::ppo::Actors>& start) {
   typename A::config_type config;
-  std::optional<decpomdp::ppo::Actors> start;
   if constexpr (std::is_same_v<typename A::config_type, decpomdp::ppo::Config>) {
     try {
       config = sm::training_preset(o.preset);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--preset: ") + e.what());
     }
-    if (!o.start_from.empty()) config = decpomdp::ppo::with_network_of(config, start.emplace(starting_actors(o)));
+    if (start) config = decpomdp::ppo::with_network_of(config, *start);
   } else if (o.preset != TrainOptions{}.preset) {
     throw UsageError("--preset applies to mappo and ippo only, not " + o.algo);
   }
@@ -303,7 +313,7 @@ nlohmann::json run_description(const TrainOptions& o) {
   return {{"algorithm", o.algo},
           {"seed", o.seed},
           {"config", decpomdp::with_any_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
-             return decpomdp::reflect::to_json(training_config<A>(o));
+             return decpomdp::reflect::to_json(training_config<A>(o, run_start<A>(o)));
            })},
           {"smorphi", world_section(o)}};
 }
@@ -350,7 +360,8 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
   const fs::path dir = o.out;
   TrainResult result;
   decpomdp::with_any_algorithm(o.algo, [&]<class A>(std::type_identity<A>) {
-    const typename A::config_type config = training_config<A>(o);
+    const std::optional<decpomdp::ppo::Actors> starting = run_start<A>(o);
+    const typename A::config_type config = training_config<A>(o, starting);
     decpomdp::train::Trainer<sm::World, A> trainer(decpomdp::train::replicate(worlds, config.num_envs),
                                                    evaluation_worlds, config, options);
     if constexpr (decpomdp::SpreadsOver<A>) {
@@ -390,7 +401,7 @@ TrainResult train_team(const TrainOptions& o, decpomdp::distributed::Group& grou
           imitate(o, o.mix.empty() ? worlds : mix_worlds(o), trainer, writer);
         } else {
           try {
-            trainer.start_from(starting_actors(o));
+            trainer.start_from(*starting);
           } catch (const std::invalid_argument& e) {
             throw UsageError("--start-from: " + o.start_from + ": " + e.what());
           }
