@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# PPO after DAgger for the *paper* recipe, size by size (docs/results.md, *PPO after DAgger
-# for each size*): the size's shipped *paper* policy (a GRU student taught by DAgger, from the
-# greedy planner or the team's plans; policies.json says which) trained further by MAPPO on a fresh generated map every episode, with the
-# paper's observation and the knowledge mask. The actor learns at a fifth of the preset's
-# rate and is held for the first 8 iterations while the fresh critic learns the values of
-# the imitated policy (the settings that kept the imitation in PPO across teams,
-# scripts/all_teams_ppo.sh). Seeds 1..SEEDS per size into RUNS_DIR/SIZE/seed-S; runs
-# already there are kept, THREADS of them train at once (one core each).
+# PPO after DAgger for the *paper* recipe, size by size (docs/results.md, *PPO after
+# DAgger for each size*): the size's shipped *paper* policy (a GRU student taught by
+# DAgger, from the greedy planner or the team's plans; policies.json says which) trained
+# further by MAPPO on a fresh generated map every episode, with the paper's observation
+# and the knowledge mask. The actor learns at a fifth of the preset's rate and is held for
+# the first 8 iterations while the fresh critic learns the values of the imitated policy
+# (the settings that kept the imitation in PPO across teams, scripts/all_teams_ppo.sh).
+# Seeds 1..SEEDS per size into RUNS_DIR/SIZE/seed-S; runs already there are kept, THREADS
+# of them train at once (one core each).
 #
 # Then, per size, the runs' last policies (policy.ckpt), their best ones (policy-best.ckpt,
 # chosen on the validation maps during training), the starting policy (one evaluation per
