@@ -13,7 +13,9 @@
 # "best paper paper-imitate"; best-give-way is *best* with plans that give way, best-make-way
 # with plans that give way and make way, best-make-way-lr-decay that recipe with both step
 # sizes falling linearly to zero over the budget), STEPS_FACTOR (a positive integer:
-# each size's PPO budget times it, default 1). Expects
+# each size's PPO budget times it, default 1), POLICY (which policy of each run the evaluations
+# play: last, the default, or best, the checkpoint that the training's own evaluations on the
+# validation maps chose, policy-best.ckpt; best writes eval-best-SET). Expects
 # build/release/plugins/smorphi/smorphi (scripts/main.sh builds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,6 +28,12 @@ threads=${THREADS:-2}
 read -ra recipes <<< "${RECIPES:-best paper paper-imitate}"
 steps_factor=${STEPS_FACTOR:-1}
 [[ $steps_factor =~ ^[1-9][0-9]*$ ]] || { echo "generalisation: STEPS_FACTOR must be a positive integer, not '$steps_factor'" >&2; exit 1; }
+policy=${POLICY:-last}
+case $policy in
+  last) evals=eval ;;
+  best) evals=eval-best ;;
+  *) echo "generalisation: POLICY must be last or best, not '$policy'" >&2; exit 1 ;;
+esac
 smorphi=build/release/plugins/smorphi/smorphi
 source scripts/lib/sizes.sh
 source scripts/lib/map_sets.sh
@@ -42,7 +50,7 @@ study() {  # recipe size, then the recipe's flags (a --steps among them replaces
   for maps in "${compare_map_sets[@]}"; do
     "$smorphi" compare --size "$size" --agents "$agents" --algos mappo --seeds "$seeds" ${steps:+--steps "$steps"} --generated \
       "$@" "${decay[@]}" --threads "$threads" --baselines greedy --episodes 20 --eval-maps "$maps" --runs "$runs/$name" \
-      --out "$runs/$name/eval-${maps%%:*}" > "$runs/$name-eval-${maps%%:*}.txt"
+      --policy "$policy" --out "$runs/$name/$evals-${maps%%:*}" > "$runs/$name-$evals-${maps%%:*}.txt"
   done
   echo "generalisation: $name done"
 }
