@@ -23,7 +23,8 @@ if(DECPOMDP_BUILD_TOOLS)
     tools/main.cpp
     tools/maps_command.cpp
     tools/eval_command.cpp
-    tools/render_command.cpp)
+    tools/render_command.cpp
+    tools/replay_command.cpp)
   target_link_libraries(smorphi PRIVATE decpomdp::smorphi decpomdp_program_options CLI11::CLI11
     $<TARGET_NAME_IF_EXISTS:decpomdp::mpi>)
   install(TARGETS smorphi)

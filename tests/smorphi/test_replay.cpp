@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <span>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -24,6 +25,7 @@
 
 #include <decpomdp/smorphi/evaluate.hpp>
 #include <decpomdp/smorphi/planners.hpp>
+#include <decpomdp/smorphi/replay.hpp>
 #include <decpomdp/smorphi/shape_file.hpp>
 #include <decpomdp/smorphi/trace.hpp>
 #include <decpomdp/smorphi/world.hpp>
@@ -397,4 +399,84 @@ TEST_CASE("A trace's numbers, cells and end line are checked against its header"
   CHECK(error_of("\"steps\":1", "\"steps\":2") == "t.jsonl:4: the end line says 2 steps, the trace has 1");
   CHECK(error_of("\"steps\":1,\"coverage\":40", "\"steps\":1,\"coverage\":60").rfind(
             "t.jsonl:4: the end line's coverage 60", 0) == 0);
+}
+
+namespace {
+
+// An episode of the team following its next-step plans on a test map, as a trace, and the
+// world it was played in.
+struct PlannedEpisode {
+  sm::WorldConfig config;
+  std::shared_ptr<const sm::MapData> map;
+  sm::Trace trace;
+};
+
+PlannedEpisode planned_episode() {
+  PlannedEpisode e;
+  e.config.robots = 2;
+  e.config.next_step = e.config.share_shapes = e.config.give_way = e.config.make_way = true;
+  e.config.mask = sm::MaskMode::knowledge;
+  e.map = std::make_shared<const sm::MapData>(sm::load_map(maps_dir / "test/13_2.map"), sm::ShapeSet::smorphi());
+  sm::World world = sm::make_world(e.map, e.config);
+  sm::PlanFollower follower;
+  std::stringstream text;
+  sm::TraceWriter writer(text);
+  (void)sm::run_episode(world, follower, 11, 12, &writer);
+  e.trace = sm::parse_trace(text, "t.jsonl");
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("A trace plays again in its world, each robot observing what it observed then", "[smorphi][replay]") {
+  const PlannedEpisode e = planned_episode();
+  sm::World world = sm::make_world(e.map, e.config);
+  const std::size_t size = world.observation_size();
+  const std::size_t width = world.max_action_count();
+  std::size_t steps = 0;
+  std::size_t planned = 0;
+  sm::replay_trace(e.trace, "t.jsonl", world, [&](const sm::WorldState& s, std::span<const float> obs, const sm::TraceFrame& step) {
+    CHECK(s.t == step.t - 1);
+    for (std::size_t r = 0; r < s.robots(); ++r) {
+      const auto one_hot = obs.subspan(r * size + size - width, width);
+      const auto plan = world.observation_model().planned_action(s, r);
+      for (std::size_t a = 0; a < width; ++a) CHECK(one_hot[a] == (plan && *plan == static_cast<int>(a) ? 1.0f : 0.0f));
+      if (plan) {
+        CHECK(step.actions[r] == *plan);  // the team followed the plans it observed
+        ++planned;
+      }
+    }
+    ++steps;
+  });
+  CHECK(steps == e.trace.steps.size());
+  CHECK(planned > steps);
+}
+
+TEST_CASE("A trace played in another world is refused at the first line it parts from", "[smorphi][replay]") {
+  PlannedEpisode e = planned_episode();
+  const auto error_in = [&](sm::WorldConfig config, const sm::Trace& trace) {
+    sm::World world = sm::make_world(e.map, config);
+    try {
+      sm::replay_trace(trace, "t.jsonl", world, [](const sm::WorldState&, std::span<const float>, const sm::TraceFrame&) {});
+    } catch (const sm::TraceError& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  };
+  REQUIRE(error_in(e.config, e.trace).empty());
+  sm::WorldConfig team = e.config;
+  team.robots = 3;
+  CHECK(error_in(team, e.trace).rfind("t.jsonl:1: 2 robots in the trace, 3 in the world (the world is not the trace's", 0) == 0);
+  sm::WorldConfig obstacles = e.config;
+  obstacles.dynamic_obstacles = 0;
+  CHECK(error_in(obstacles, e.trace).rfind("t.jsonl:2: the dynamic obstacles differ", 0) == 0);
+  // Robot 0 goes the other way at its first legal move: the world parts from the trace there.
+  std::size_t i = 0;
+  while (i < e.trace.steps.size() && !(e.trace.steps[i].legal[0] && e.trace.steps[i].actions[0] < 4)) ++i;
+  REQUIRE(i < e.trace.steps.size());
+  int& action = e.trace.steps[i].actions[0];
+  action ^= 1;  // up <-> down, left <-> right
+  CHECK(error_in(e.config, e.trace).rfind("t.jsonl:" + std::to_string(i + 3) + ": after step " + std::to_string(i + 1) + " robot 0 is ", 0) == 0);
+  action = 7;
+  CHECK(error_in(e.config, e.trace).rfind("t.jsonl:" + std::to_string(i + 3) + ": action 7 is not one of the world's 5", 0) == 0);
 }

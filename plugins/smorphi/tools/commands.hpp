@@ -220,6 +220,8 @@ void add_maps_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 /// `smorphi render`.
 void add_render_command(CLI::App& app);
+/// `smorphi replay`.
+void add_replay_command(CLI::App& app);
 /// `smorphi train`.
 void add_train_command(CLI::App& app);
 /// `smorphi compare`.

@@ -1,4 +1,4 @@
-// smorphi: the command-line program of the Smorphi plugin (maps, evaluation, pictures).
+// smorphi: the command-line program of the Smorphi plugin (maps, evaluation, pictures, replays).
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -29,12 +29,13 @@ int main(int argc, char** argv) {
     std::cerr << "smorphi: error: " << e.what() << "\n";
     return 1;
   }
-  CLI::App app{"smorphi: the Smorphi reconfigurable-robot coverage world (maps, evaluation, pictures, training, comparisons)"};
+  CLI::App app{"smorphi: the Smorphi reconfigurable-robot coverage world (maps, evaluation, pictures, replays, training, comparisons)"};
   app.name("smorphi");
   app.require_subcommand(1);
   smorphi_cli::add_maps_command(app);
   smorphi_cli::add_eval_command(app);
   smorphi_cli::add_render_command(app);
+  smorphi_cli::add_replay_command(app);
   smorphi_cli::add_train_command(app);
   smorphi_cli::add_compare_command(app);
   try {

@@ -149,6 +149,28 @@ inline void write_trace(std::ostream& out, const Trace& trace) {
   detail::write_line(out, detail::end_json(trace));
 }
 
+namespace detail {
+inline Cell cell_of(const MapData& map, std::int32_t c) { return map.grid().cell(static_cast<std::size_t>(c)); }
+}  // namespace detail
+
+/// @brief What a reset or step line holds of a world: the robots, the dynamic obstacles
+/// and the coverage (the step's number, actions, legality and rewards left empty).
+/// @param world The world.
+/// @return The line's frame.
+[[nodiscard]] inline TraceFrame trace_frame(const WorldState& world) {
+  const MapData& map = *world.map;
+  TraceFrame f;
+  for (std::size_t r = 0; r < world.robots(); ++r) {
+    TraceRobot robot{map.shapes().shape(world.poses[r].shape).name, {}};
+    for (std::int32_t c : world.robot_cells(r)) robot.cells.push_back(detail::cell_of(map, c));
+    f.robots.push_back(std::move(robot));
+  }
+  for (std::int32_t c : world.dynamic) f.dynamic.push_back(detail::cell_of(map, c));
+  f.covered = world.covered_count;
+  f.coverage = world.coverage();
+  return f;
+}
+
 /// @brief Writes an episode's trace to a stream as it is played, line by line (the lines
 /// of write_trace()).
 class TraceWriter final : public EpisodeObserver {
@@ -171,9 +193,9 @@ class TraceWriter final : public EpisodeObserver {
     header_.max_steps = world.max_steps;
     header_.coverable = map.coverable_count();
     header_.shapes = map.shapes();
-    for (std::int32_t c : map.narrow_cells()) header_.narrow.push_back(cell_of(map, c));
+    for (std::int32_t c : map.narrow_cells()) header_.narrow.push_back(detail::cell_of(map, c));
     detail::write_line(*out_, detail::header_json(header_));
-    detail::write_line(*out_, detail::frame_json(frame_of(world), false));
+    detail::write_line(*out_, detail::frame_json(trace_frame(world), false));
   }
 
   /// @brief Writes a step line.
@@ -183,7 +205,7 @@ class TraceWriter final : public EpisodeObserver {
   /// @param rewards Each robot's reward.
   void on_step(const WorldState& world, std::span<const int> actions, const StepEvents& events,
                std::span<const float> rewards) override {
-    TraceFrame f = frame_of(world);
+    TraceFrame f = trace_frame(world);
     f.t = world.t;
     f.actions.assign(actions.begin(), actions.end());
     for (const RobotEvents& e : events.robots) f.legal.push_back(e.legal);
@@ -204,23 +226,6 @@ class TraceWriter final : public EpisodeObserver {
   }
 
  private:
-  static Cell cell_of(const MapData& map, std::int32_t c) { return map.grid().cell(static_cast<std::size_t>(c)); }
-
-  // The robots, dynamic obstacles and coverage of a reset or step line.
-  static TraceFrame frame_of(const WorldState& world) {
-    const MapData& map = *world.map;
-    TraceFrame f;
-    for (std::size_t r = 0; r < world.robots(); ++r) {
-      TraceRobot robot{map.shapes().shape(world.poses[r].shape).name, {}};
-      for (std::int32_t c : world.robot_cells(r)) robot.cells.push_back(cell_of(map, c));
-      f.robots.push_back(std::move(robot));
-    }
-    for (std::int32_t c : world.dynamic) f.dynamic.push_back(cell_of(map, c));
-    f.covered = world.covered_count;
-    f.coverage = world.coverage();
-    return f;
-  }
-
   std::ostream* out_;
   Trace header_;  // the header's and the end line's fields (no frames)
 };
