@@ -9,6 +9,7 @@
 #include <string>
 
 #include <decpomdp/smorphi/learning.hpp>
+#include <decpomdp/smorphi/planners.hpp>
 #include <decpomdp/smorphi/replay.hpp>
 #include <decpomdp/smorphi/trace.hpp>
 #include <decpomdp/smorphi/world.hpp>
@@ -62,13 +63,8 @@ void run_replay(ReplayOptions o, const CLI::App& command) {
       std::printf("%s r%zu %s (%d,%d)", r == 0 ? "" : " |", r, map->shapes().shape(pose.shape).name.c_str(),
                   pose.anchor.x, pose.anchor.y);
       if (o.next_step) {
-        // The plan is the one-hot that ends the observation (all zero: no plan).
-        const auto plan = observations.subspan(r * size + size - width, width);
-        int planned = -1;
-        for (std::size_t a = 0; a < width; ++a) {
-          if (plan[a] == 1.0f) planned = static_cast<int>(a);
-        }
-        std::printf(" plan %s,", planned < 0 ? "none" : action_name(planned).c_str());
+        const auto planned = sm::observed_plan(observations.subspan(r * size, size), width);
+        std::printf(" plan %s,", planned ? action_name(*planned).c_str() : "none");
       }
       std::printf(" took %s%s", action_name(step.actions[r]).c_str(), step.legal[r] ? "" : " (illegal)");
     }

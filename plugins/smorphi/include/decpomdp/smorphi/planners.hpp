@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -55,6 +56,18 @@ class RandomController final : public Controller {
   Rng rng_{0};
 };
 
+/// @brief The planned action a robot observed: the next-step option's one-hot that ends its
+/// observation (MapReconstruction::planned_action()).
+/// @param observation The robot's observation (of a world with the next-step option).
+/// @param actions Its number of actions (the one-hot's length).
+/// @return The action, or nothing if the robot has no plan (all zero).
+[[nodiscard]] inline std::optional<int> observed_plan(std::span<const float> observation, std::size_t actions) {
+  const auto plan = observation.last(actions);
+  const auto planned = std::ranges::find(plan, 1.0f);
+  if (planned == plan.end()) return std::nullopt;
+  return static_cast<int>(planned - plan.begin());
+}
+
 /// @brief The robots' own next-step plans, followed as they are: a decentralised baseline
 /// that knows only what the robots know (MapReconstruction::planned_action()). Each robot
 /// takes its planned action, read from the planned-action one-hot that ends its observation
@@ -73,10 +86,8 @@ class PlanFollower final : public Controller {
   /// @param actions Receives the actions.
   void act(const Decision& decision, std::span<int> actions) override {
     for (std::size_t r = 0; r < actions.size(); ++r) {
-      const auto plan = decision.observation(r).last(decision.action_count);
-      const auto planned = std::ranges::find(plan, 1.0f);
-      actions[r] = planned != plan.end() ? static_cast<int>(planned - plan.begin())
-                                         : random_allowed(decision.allowed(r), rng_);
+      const auto planned = observed_plan(decision.observation(r), decision.action_count);
+      actions[r] = planned ? *planned : random_allowed(decision.allowed(r), rng_);
     }
   }
 
